@@ -1,0 +1,6 @@
+find_package(CLI11 REQUIRED)
+add_executable(riskplan_cli riskplan_main.cpp)
+set_target_properties(riskplan_cli PROPERTIES OUTPUT_NAME riskplan)
+target_compile_options(riskplan_cli PRIVATE -Wall -Wextra)
+target_link_libraries(riskplan_cli PRIVATE riskplan::riskplan CLI11::CLI11)
+target_compile_definitions(riskplan_cli PRIVATE RISKPLAN_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_run.py")

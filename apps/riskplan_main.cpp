@@ -1,0 +1,2 @@
+// riskplan command-line tool (placeholder until the CLI lands).
+int main() { return 0; }

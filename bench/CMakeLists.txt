@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(source IN LISTS bench_sources)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_link_libraries(${name} PRIVATE riskplan::riskplan benchmark::benchmark benchmark::benchmark_main)
+  target_compile_definitions(${name} PRIVATE RISKPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

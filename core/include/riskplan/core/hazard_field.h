@@ -1,0 +1,57 @@
+#pragma once
+// Ground-truth hazard used in simulation (REFERENCE.md §10) and its noisy sensor.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace riskplan {
+
+// One source of the Marchant et al. (2014) process, with the square the paper's equation
+// dropped restored:
+//   g_s(p) = k · exp(−((p₁ − c₁ − r sin 2πτ)/w₁)²) · exp(−((p₂ − c₂ − r cos 2πτ)/w₂)²),
+// r = orbit_radius (1.5 in the paper). The peak, of height k, sits at peak().
+struct HazardSource {
+  double gain = 100.0;                           // k, hazard units
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // (c₁, c₂), m
+  double width_x = 1.1;                          // w₁, m
+  double width_y = 0.9;                          // w₂, m
+  double phase = 0.0;                            // τ ∈ [0, 1]
+  double orbit_radius = 1.5;                     // m
+
+  Eigen::Vector2d peak() const;
+};
+
+// g(p) = Σ_s g_s(p). Throws std::invalid_argument for non-positive widths or a phase
+// outside [0, 1].
+class HazardField {
+ public:
+  HazardField() = default;
+  explicit HazardField(std::vector<HazardSource> sources);
+
+  // Value at p; if gradient is non-null it receives ∇g(p).
+  double value(const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr) const;
+  const std::vector<HazardSource>& sources() const { return sources_; }
+
+ private:
+  std::vector<HazardSource> sources_;
+};
+
+// z = g(p) + ε, ε ~ N(0, σ_n²), from a seeded 64-bit Mersenne Twister so that the same seed
+// gives the same readings.
+class HazardSensor {
+ public:
+  HazardSensor(HazardField field, double noise_variance, std::uint64_t seed);
+  double measure(const Eigen::Vector2d& p);
+  const HazardField& field() const { return field_; }
+  double noiseVariance() const { return noise_variance_; }
+
+ private:
+  HazardField field_;
+  double noise_variance_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> unit_normal_{0.0, 1.0};
+};
+
+}  // namespace riskplan

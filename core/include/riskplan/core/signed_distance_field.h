@@ -1,0 +1,44 @@
+#pragma once
+// Signed distance field on a regular grid (REFERENCE.md §3).
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "riskplan/core/occupancy_grid.h"
+
+namespace riskplan {
+
+// Values at cell centres: centre of cell (ix, iy) is origin + ((ix + ½)·res, (iy + ½)·res).
+// d > 0 outside obstacles, d < 0 inside, built by two exact Euclidean distance transforms.
+//
+// Outside the grid the field is extended continuously as d(p) = d(c) − |p − c| with c the
+// closest point of the grid's centre box: it keeps falling with distance from the map, so
+// leaving the map is eventually penalised like entering an obstacle, and no lookup ever
+// reads out of bounds.
+class SignedDistanceField {
+ public:
+  SignedDistanceField() = default;
+  SignedDistanceField(Eigen::Vector2d origin, double resolution, int width, int height,
+                      std::vector<double> values_row_major);  // values[iy * width + ix]
+
+  static SignedDistanceField fromOccupancy(const OccupancyGrid& grid);
+
+  // Bilinear value at p; if gradient is non-null it receives the gradient of the same
+  // bilinear patch (consistent with the value, as the Jacobian checks require).
+  double distance(const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr) const;
+
+  const Eigen::Vector2d& origin() const { return origin_; }
+  double resolution() const { return resolution_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  double cellValue(int ix, int iy) const { return values_[iy * width_ + ix]; }
+
+ private:
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double resolution_ = 1.0;
+  int width_ = 0;
+  int height_ = 0;
+  std::vector<double> values_;
+};
+
+}  // namespace riskplan

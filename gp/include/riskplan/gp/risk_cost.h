@@ -1,0 +1,52 @@
+#pragma once
+// The paper's risk cost (REFERENCE.md §8): φ(x) = α − r_β(ĝ(x)), f(x) = max(exp(−γφ), 1).
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "riskplan/gp/gaussian_process.h"
+#include "riskplan/gp/risk_metric.h"
+
+namespace riskplan {
+
+enum class RiskGradientForm {
+  kExact,         // ∇f = γ f (∇μ + c_β ∇σ) where φ < 0
+  kConservative,  // the paper's: ∇f = γ f r_β(∂ĝ/∂x), component j: ∇μ_j + c_β sqrt(Cov[∂g/∂x]_jj)
+};
+
+struct RiskCostParameters {
+  RiskMetricKind metric = RiskMetricKind::kConditionalValueAtRisk;
+  double beta = 0.05;   // tail probability
+  double alpha = 30.0;  // hazard threshold, hazard units
+  double gamma = 0.1;   // penalty rate, 1/hazard units
+  RiskGradientForm gradient_form = RiskGradientForm::kExact;
+};
+
+struct RiskCostValue {
+  double risk = 0.0;  // r_β(ĝ(x))
+  double phi = 0.0;   // α − r
+  double cost = 1.0;  // f ≥ 1
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();  // ∇f in the selected form
+};
+
+// Reads the GP through a shared handle: every evaluation sees the GP's current samples.
+class RiskCost {
+ public:
+  // Throws std::invalid_argument for a null GP, β ∉ (0,1), γ ≤ 0 or non-finite α.
+  RiskCost(std::shared_ptr<const GaussianProcess> gp, RiskCostParameters parameters);
+
+  RiskCostValue evaluate(const Eigen::Vector2d& x, bool with_gradient = true) const;
+  double risk(const Eigen::Vector2d& x) const;  // r_β(ĝ(x)) only
+
+  const RiskCostParameters& parameters() const { return parameters_; }
+  const RiskMetric& metric() const { return metric_; }
+  const GaussianProcess& gp() const { return *gp_; }
+  std::shared_ptr<const GaussianProcess> gpHandle() const { return gp_; }
+
+ private:
+  std::shared_ptr<const GaussianProcess> gp_;
+  RiskCostParameters parameters_;
+  RiskMetric metric_;
+};
+
+}  // namespace riskplan
