@@ -1,0 +1,63 @@
+#pragma once
+// Closed-loop execution of a planned trajectory. The point robot is holonomic and follows the
+// reference exactly; the car integrates unicycle kinematics (ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω)
+// under a tracking controller, so a plan the car cannot follow shows up as tracking error
+// instead of being executed as if it were feasible.
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "riskplan/core/robot_model.h"
+
+namespace riskplan {
+
+// One time-stamped point of a reference trajectory: configuration q (length d) and its
+// world-frame velocity q̇ (length d).
+struct ReferenceSample {
+  double t = 0.0;  // s
+  Eigen::VectorXd q;
+  Eigen::VectorXd q_dot;
+};
+
+// q̇ for the car is [v cos θ, v sin θ, ω], the same world-frame velocity the planner's state
+// uses, so an executed state can be written back into the trajectory as a held state.
+struct RobotState {
+  double t = 0.0;  // s
+  Eigen::VectorXd q;
+  Eigen::VectorXd q_dot;
+};
+
+// Reference at time t by linear interpolation of a dense, time-ordered reference; clamps to the
+// ends outside [t_front, t_back]. Throws std::invalid_argument for an empty reference.
+ReferenceSample sampleReference(const std::vector<ReferenceSample>& reference, double t);
+
+struct SimulatorSettings {
+  double control_period_s = 0.01;
+  // Car tracking controller (Kanayama et al. 1990): v = v_r cos e_θ + k_x e_x,
+  // ω = ω_r + v_r (k_y e_y + k_θ sin e_θ), errors in the robot frame.
+  double gain_x = 2.0;       // 1/s
+  double gain_y = 8.0;       // 1/m²
+  double gain_theta = 4.0;   // 1/m
+  double max_speed = 0.0;    // m/s, 0 = unlimited
+  double max_yaw_rate = 0.0; // rad/s, 0 = unlimited
+};
+
+class RobotSimulator {
+ public:
+  RobotSimulator(RobotType type, SimulatorSettings settings);
+
+  void reset(const RobotState& state);
+  const RobotState& state() const { return state_; }
+
+  // Executes from the current time to t_end, tracking the reference; returns every state
+  // visited at the control period (the last one at t_end), not including the current one.
+  std::vector<RobotState> track(const std::vector<ReferenceSample>& reference, double t_end);
+
+ private:
+  RobotType type_;
+  SimulatorSettings settings_;
+  RobotState state_;
+};
+
+}  // namespace riskplan
