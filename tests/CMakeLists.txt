@@ -14,3 +14,7 @@ foreach(source IN LISTS test_sources)
     RISKPLAN_CLI="$<TARGET_FILE:riskplan_cli>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The plotting script, on a synthetic run directory (no C++ involved).
+add_test(NAME plot_run COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/test_plot_run.py)
+set_tests_properties(plot_run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
