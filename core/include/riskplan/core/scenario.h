@@ -1,0 +1,197 @@
+#pragma once
+// Scenario files (docs/scenarios.md): one YAML file describes a whole run — world, obstacles,
+// robot, start and goal, hazard, sensor, GP, risk, planner, outputs and what the run is
+// expected to show. Loading is strict: unknown keys, wrong types, non-finite numbers and
+// out-of-range values are errors, each reported as one line `file:line:col: key.path: message`.
+//
+// Use:
+//   Scenario scenario = loadScenario(path);  // parse + value checks (throws ScenarioError)
+//   World world = buildWorld(scenario);      // rasterise the primitives / take the map
+//   validateScenario(scenario, world);       // start and goal clear and inside the bounds
+
+#include <ceres/types.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "riskplan/core/hazard_field.h"
+#include "riskplan/core/occupancy_grid.h"
+#include "riskplan/core/robot_model.h"
+#include "riskplan/core/world.h"
+#include "riskplan/gp/gaussian_process.h"
+#include "riskplan/gp/risk_cost.h"
+
+namespace riskplan {
+
+// A place in a scenario file; line and column are 1-based, 0 when unknown (a scenario built
+// in code, or a value that was defaulted).
+struct SourceLocation {
+  std::string file;
+  int line = 0;
+  int column = 0;
+};
+
+// what() is one line: "file:line:col: key.path: message" (the location part shrinks to
+// "file: " when the line is unknown, the key part disappears for document-level errors).
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(SourceLocation location, std::string key_path, std::string message);
+
+  const SourceLocation& location() const { return location_; }
+  const std::string& keyPath() const { return key_path_; }
+  const std::string& message() const { return message_; }  // without location and key
+
+ private:
+  SourceLocation location_;
+  std::string key_path_;
+  std::string message_;
+};
+
+// `world:` — the rectangle the robot must stay in and the grid the SDF is built on.
+struct ScenarioWorld {
+  WorldBounds bounds;        // m; required for primitive maps, the map's extent for map_server
+  double resolution = 0.05;  // m per cell; a map_server map brings its own
+};
+
+// `map:` — either primitives or a map_server map, never both.
+struct ScenarioMap {
+  ObstacleSet obstacles;   // circles, rectangles, polygons, rasterised at world.resolution
+  std::string map_server;  // resolved path of the map_server YAML, empty for primitives
+  OccupancyGrid grid;      // the map_server map as loaded by loadScenario (width 0 otherwise)
+};
+
+// `robot:`
+struct ScenarioRobot {
+  RobotType type = RobotType::kPoint;
+  std::vector<BodySphere> spheres{BodySphere{}};  // one sphere of radius 0.2 m at the origin
+  std::optional<double> max_speed_mps;            // no limit when absent
+};
+
+// `start:` / `goal:`
+struct ScenarioPose {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m, world frame
+  double heading_rad = 0.0;                            // car only
+};
+
+// `sensor:` — hazard readings z = g(p) + ε, ε ~ N(0, noise_variance).
+struct ScenarioSensor {
+  double noise_variance = 0.5;  // σ_n², hazard units²
+  double spacing = 0.0;         // m between readings along the executed path; 0 = one per state
+};
+
+// `gp:`
+struct ScenarioGp {
+  GpHyperparameters hyperparameters;  // noise_variance defaults to sensor.noise_variance
+  int fit_period = 0;                 // 0: fixed hyperparameters; k > 0: refit every k samples
+};
+
+// `risk:`
+struct ScenarioRisk {
+  bool enabled = true;      // false: a risk-unaware run (obstacles and smoothness only)
+  RiskCostParameters cost;  // metric, beta, alpha, gamma, gradient
+  double sigma = 0.1;       // σ_risk of the risk residual (f − 1)/σ_risk
+};
+
+enum class PlannerKind { kIgpmp2, kBitStar };
+
+// `planner.igpmp2:`
+struct Igpmp2Settings {
+  int support_states = 50;           // N, the number of intervals: N + 1 support states, Δ = T/N
+  double qc = 1.0;                   // Qc = qc·I, the prior's acceleration power spectral density
+  double obstacle_sigma = 0.1;       // σ_obs
+  double obstacle_epsilon = 0.3;     // ε, m: safety margin of the hinge
+  int interpolation_points = 5;      // obstacle/risk checks inside each interval
+  double nonholonomic_sigma = 1e-3;  // σ_nh (car)
+  double velocity_sigma = 0.1;       // m/s, σ of the speed-limit hinge (robot.max_speed set)
+  int max_iterations = 100;          // Ceres iterations per (re)plan
+  ceres::LinearSolverType linear_solver = ceres::DENSE_QR;  // or SPARSE_NORMAL_CHOLESKY
+};
+
+// `planner.bitstar:`
+struct BitStarSettings {
+  double budget_s = 3.0;          // T, wall-clock budget per (re)plan
+  int max_iterations = 0;         // 0: budget only
+  double edge_resolution = 0.05;  // m between risk-cost samples along an edge
+  double trigger_beta = 0.01;     // β′ < risk.beta of the replanning trigger; default β/5
+  int samples_per_batch = 100;
+};
+
+// `planner:`
+struct ScenarioPlanner {
+  PlannerKind type = PlannerKind::kIgpmp2;
+  Igpmp2Settings igpmp2;
+  BitStarSettings bitstar;
+};
+
+// `outputs:`
+struct ScenarioOutputs {
+  std::vector<int> snapshot_steps;  // explicit step indices, increasing; used when non-empty
+  int snapshot_count = 4;           // evenly spaced snapshots when snapshot_steps is empty
+  bool animation = false;
+  double field_resolution = 0.1;  // m, grid of the belief/hazard figures
+};
+
+// `expect:` — what a run of this scenario should show (checked by tests and reports).
+struct ScenarioExpect {
+  double max_hazard = 30.0;   // bound on the true hazard along the path; default risk.alpha
+  bool risk_matters = false;  // a risk-unaware run of this scenario exceeds alpha
+};
+
+struct Scenario {
+  std::string name;  // default: the file name without extension
+  std::string description;
+  std::uint64_t seed = 0;
+  ScenarioWorld world;
+  ScenarioMap map;
+  ScenarioRobot robot;
+  ScenarioPose start;            // required
+  ScenarioPose goal;             // required
+  double goal_tolerance = 0.25;  // m
+  double duration_s = 10.0;      // T, total planned time
+  std::vector<HazardSource> hazard_sources;
+  ScenarioSensor sensor;
+  ScenarioGp gp;
+  ScenarioRisk risk;
+  ScenarioPlanner planner;
+  ScenarioOutputs outputs;
+  ScenarioExpect expect;
+
+  std::string file;                                 // as passed to loadScenario
+  std::map<std::string, SourceLocation> locations;  // key path → where it was written
+
+  // Where key_path ("risk.beta", "map.circles[2].radius") or, failing that, its nearest
+  // written ancestor was written; {file, 0, 0} when none was.
+  SourceLocation locate(const std::string& key_path) const;
+};
+
+// Parses and checks a scenario file; relative paths inside it are resolved against its
+// directory, and a map_server map is loaded here (so every file error has a line).
+// Throws ScenarioError for every problem: missing/empty/unreadable file, YAML syntax,
+// unknown or duplicate keys, wrong types, non-finite numbers, values out of range.
+Scenario loadScenario(const std::string& path);
+
+// The range and consistency checks loadScenario applies after parsing, for scenarios built
+// or edited in code. Throws ScenarioError located through scenario.locate().
+void checkScenarioValues(const Scenario& scenario);
+
+// World of the scenario: the map_server grid, or the primitives rasterised over the bounds
+// at world.resolution (a cell is occupied when its centre is inside a primitive); the SDF is
+// built from that grid; bounds are the scenario's.
+World buildWorld(const Scenario& scenario);
+
+RobotModel buildRobot(const Scenario& scenario);
+
+// q for the robot type: point [x, y], car [x, y, θ].
+Eigen::VectorXd toConfiguration(const ScenarioPose& pose, RobotType type);
+
+// Start and goal: position inside the bounds, every body sphere inside the bounds and clear
+// of every occupied cell (the dense collision check). Throws ScenarioError at the start/goal
+// key.
+void validateScenario(const Scenario& scenario, const World& world);
+
+}  // namespace riskplan

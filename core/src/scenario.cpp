@@ -1,0 +1,985 @@
+// Scenario loader, value checks, world construction and start/goal validation.
+//
+// Decisions:
+// - Two passes. The parser checks structure only (known keys, no duplicates, types, vector
+//   lengths, finite numbers) and records where every key path was written; the value checks
+//   then run on the Scenario struct alone, located through Scenario::locate, so a scenario
+//   built in code gets the same checks.
+// - yaml-cpp 0.7 gives no mark for a key that is absent, so presence is checked here and a
+//   missing key is reported at the line of its parent entry (the root's first key for
+//   top-level keys).
+// - yaml-cpp keeps duplicate keys in a map (lookups return the first); iterating finds them.
+// - A quoted scalar ('1.5', !!str 5) is a string, not a number or boolean: YAML says so, and
+//   accepting it would hide a type error.
+// - The map_server map is loaded here rather than in buildWorld: its extent is the default
+//   for the world bounds, every file error then carries the line of map.map_server, and
+//   buildWorld does no I/O.
+
+#include "riskplan/core/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "riskplan/core/collision_checker.h"
+
+namespace riskplan {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Grids (the SDF grid, the figure grid) larger than this are refused rather than allocated.
+constexpr double kMaxCellsPerSide = 20000.0;
+constexpr double kMaxCells = 2.5e7;
+// Relative slack so that an extent that is a whole number of cells (10 m / 0.05 m) is not
+// rounded up to one more cell by floating-point noise.
+constexpr double kCellCountSlack = 1e-6;
+constexpr int kMaxSupportStates = 100000;
+
+std::string oneLine(std::string text) {
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  std::replace(text.begin(), text.end(), '\r', ' ');
+  return text;
+}
+
+std::string formatError(const SourceLocation& where, const std::string& key_path,
+                        const std::string& message) {
+  std::ostringstream os;
+  os << where.file;
+  if (where.line > 0) os << ':' << where.line << ':' << where.column;
+  if (!where.file.empty() || where.line > 0) os << ": ";
+  if (!key_path.empty()) os << key_path << ": ";
+  os << message;
+  return oneLine(os.str());
+}
+
+// Shortest decimal that reads back as the same double, so "got 0.9999999" is never shown
+// as "got 1".
+std::string formatNumber(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[32];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
+    if (std::strtod(buffer, nullptr) == value) break;
+  }
+  return buffer;
+}
+
+// A measured quantity, to three significant digits ("-0.05", not "-0.0500000000000001").
+std::string formatMeasure(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.3g", value);
+  return buffer;
+}
+
+std::string formatPoint(const Eigen::Vector2d& p) {
+  return "(" + formatNumber(p.x()) + ", " + formatNumber(p.y()) + ")";
+}
+
+std::string formatBounds(const WorldBounds& b) {
+  return "[" + formatNumber(b.min.x()) + ", " + formatNumber(b.max.x()) + "] x [" +
+         formatNumber(b.min.y()) + ", " + formatNumber(b.max.y()) + "]";
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+  return out;
+}
+
+std::string childPath(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+std::string elementPath(const std::string& parent, std::size_t index) {
+  return parent + "[" + std::to_string(index) + "]";
+}
+
+// Cells needed to cover `extent` at `resolution`, as a double so huge counts cannot overflow.
+double cellsToCover(double extent, double resolution) {
+  return std::max(1.0, std::ceil(extent / resolution - kCellCountSlack));
+}
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+bool isQuoted(const YAML::Node& node) {
+  return node.Tag() == "!" || node.Tag() == "tag:yaml.org,2002:str";
+}
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return "an empty value";
+    case YAML::NodeType::Scalar:
+      return (isQuoted(node) ? "the string '" : "'") + node.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list of " + std::to_string(node.size()) + " item" + (node.size() == 1 ? "" : "s");
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  return "an undefined value";
+}
+
+SourceLocation locationOf(const std::string& file, const YAML::Mark& mark) {
+  if (mark.is_null()) return {file, 0, 0};
+  return {file, mark.line + 1, mark.column + 1};
+}
+
+class Parser;
+
+// A YAML map whose keys were checked against the allowed list; lookups by key name.
+class Section {
+ public:
+  Section(Parser* parser, const YAML::Node& node, std::string path,
+          std::vector<std::string> allowed);
+
+  bool has(const std::string& key) const { return values_.count(key) > 0; }
+  std::string path(const std::string& key) const { return childPath(path_, key); }
+  YAML::Node get(const std::string& key) const {
+    const auto it = values_.find(key);
+    return it == values_.end() ? YAML::Node(YAML::NodeType::Undefined) : it->second;
+  }
+  // The value of a key that must be present; a missing key is reported at this section.
+  YAML::Node require(const std::string& key, const std::string& why = "") const;
+
+  // Parses key into *out when present; returns whether it was.
+  template <typename T>
+  bool read(const std::string& key, T* out) const;
+  // Parses a key that must be present.
+  template <typename T>
+  void readRequired(const std::string& key, T* out) const;
+
+ private:
+  Parser* parser_;
+  std::string path_;
+  std::map<std::string, YAML::Node> values_;
+};
+
+class Parser {
+ public:
+  explicit Parser(Scenario* scenario) : scenario_(*scenario) {}
+
+  [[noreturn]] void fail(const std::string& at_path, const std::string& key_path,
+                         const std::string& message) const {
+    throw ScenarioError(scenario_.locate(at_path), key_path, message);
+  }
+  [[noreturn]] void fail(const std::string& key_path, const std::string& message) const {
+    fail(key_path, key_path, message);
+  }
+  [[noreturn]] void failAt(const YAML::Node& node, const std::string& key_path,
+                           const std::string& message) const {
+    throw ScenarioError(locationOf(scenario_.file, node.Mark()), key_path, message);
+  }
+
+  int lineOf(const std::string& path) const { return scenario_.locate(path).line; }
+
+  void record(const std::string& path, const YAML::Node& node) {
+    scenario_.locations[path] = locationOf(scenario_.file, node.Mark());
+  }
+
+  Section section(const YAML::Node& node, const std::string& path,
+                  std::vector<std::string> allowed) {
+    return Section(this, node, path, std::move(allowed));
+  }
+
+  // The items of a list, each recorded at path[i].
+  std::vector<YAML::Node> list(const YAML::Node& node, const std::string& path) {
+    if (!node.IsSequence()) fail(path, "expected a list, got " + describe(node));
+    std::vector<YAML::Node> items;
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      record(elementPath(path, i), node[i]);
+      items.push_back(node[i]);
+    }
+    return items;
+  }
+
+  void parse(const YAML::Node& node, const std::string& path, double* out) const {
+    double value = 0.0;
+    if (!node.IsScalar() || isQuoted(node) || !YAML::convert<double>::decode(node, value)) {
+      fail(path, "expected a number, got " + describe(node));
+    }
+    if (!std::isfinite(value)) fail(path, "must be a finite number, got " + node.Scalar());
+    *out = value;
+  }
+
+  void parse(const YAML::Node& node, const std::string& path, int* out) const {
+    long long value = 0;
+    if (!node.IsScalar() || isQuoted(node) || !YAML::convert<long long>::decode(node, value)) {
+      fail(path, "expected an integer, got " + describe(node));
+    }
+    if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max()) {
+      fail(path, "integer out of range, got " + node.Scalar());
+    }
+    *out = static_cast<int>(value);
+  }
+
+  void parse(const YAML::Node& node, const std::string& path, std::uint64_t* out) const {
+    unsigned long long value = 0;
+    if (!node.IsScalar() || isQuoted(node) ||
+        !YAML::convert<unsigned long long>::decode(node, value)) {
+      fail(path, "expected an integer in [0, 2^64 - 1], got " + describe(node));
+    }
+    *out = static_cast<std::uint64_t>(value);
+  }
+
+  void parse(const YAML::Node& node, const std::string& path, bool* out) const {
+    if (!node.IsScalar() || isQuoted(node) || !YAML::convert<bool>::decode(node, *out)) {
+      fail(path, "expected true or false, got " + describe(node));
+    }
+  }
+
+  void parse(const YAML::Node& node, const std::string& path, std::string* out) const {
+    if (!node.IsScalar()) fail(path, "expected a string, got " + describe(node));
+    *out = node.Scalar();
+  }
+
+  void parse(const YAML::Node& node, const std::string& path, Eigen::Vector2d* out) {
+    if (!node.IsSequence() || node.size() != 2) {
+      fail(path, "expected [x, y] (a list of 2 numbers), got " + describe(node));
+    }
+    const std::vector<YAML::Node> items = list(node, path);
+    for (int i = 0; i < 2; ++i) parse(items[i], elementPath(path, i), &(*out)[i]);
+  }
+
+  // A string from a closed set of names.
+  template <typename E>
+  E choice(const YAML::Node& node, const std::string& path,
+           const std::vector<std::pair<std::string, E>>& options) const {
+    std::string text;
+    parse(node, path, &text);
+    std::vector<std::string> names;
+    for (const auto& [name, value] : options) {
+      if (text == name) return value;
+      names.push_back(name);
+    }
+    fail(path, "must be one of " + joinNames(names) + ", got '" + text + "'");
+  }
+
+  // A string turned into a value by a library parse function that throws
+  // std::invalid_argument with its own explanation.
+  template <typename ParseFunction>
+  auto parseName(const YAML::Node& node, const std::string& path, ParseFunction parse_name) const {
+    std::string text;
+    parse(node, path, &text);
+    try {
+      return parse_name(text);
+    } catch (const std::invalid_argument& e) {
+      fail(path, e.what());
+    }
+  }
+
+  void parseRoot(const YAML::Node& root, const fs::path& directory);
+
+ private:
+  void parseMap(const Section& root, const fs::path& directory);
+  void parseWorld(const Section& root);
+  void parseRobot(const Section& root);
+  void parsePose(const Section& root, const std::string& key, ScenarioPose* pose);
+  void parseHazard(const Section& root);
+  void parseGp(const Section& root);
+  void parseRisk(const Section& root);
+  void parsePlanner(const Section& root);
+  void parseOutputs(const Section& root);
+  void parseExpect(const Section& root);
+
+  Scenario& scenario_;
+};
+
+Section::Section(Parser* parser, const YAML::Node& node, std::string path,
+                 std::vector<std::string> allowed)
+    : parser_(parser), path_(std::move(path)) {
+  if (!node.IsMap()) {
+    parser_->fail(path_,
+                  "expected a map with keys " + joinNames(allowed) + ", got " + describe(node));
+  }
+  for (const auto& entry : node) {
+    // Copies: the iterator yields a temporary pair, so references into it would dangle.
+    const YAML::Node key = entry.first;
+    if (!key.IsScalar()) {
+      parser_->failAt(key, path_, "keys must be plain names, got " + describe(key));
+    }
+    const std::string name = key.Scalar();
+    const std::string key_path = childPath(path_, name);
+    if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+      std::string message = "unknown key";
+      const std::string* closest = nullptr;
+      std::size_t best = 3;  // suggest only names within two edits
+      for (const std::string& candidate : allowed) {
+        const std::size_t distance = editDistance(name, candidate);
+        if (distance < best && distance < name.size()) {
+          best = distance;
+          closest = &candidate;
+        }
+      }
+      if (closest) message += " (did you mean '" + *closest + "'?)";
+      parser_->failAt(key, key_path, message + "; allowed keys: " + joinNames(allowed));
+    }
+    if (has(name)) {
+      parser_->failAt(key, key_path,
+                      "duplicate key (first written at line " +
+                          std::to_string(parser_->lineOf(key_path)) + ")");
+    }
+    parser_->record(key_path, key);
+    values_[name] = entry.second;
+  }
+}
+
+YAML::Node Section::require(const std::string& key, const std::string& why) const {
+  if (!has(key)) {
+    parser_->fail(path_, path(key), "missing required key" + (why.empty() ? "" : " (" + why + ")"));
+  }
+  return get(key);
+}
+
+template <typename T>
+bool Section::read(const std::string& key, T* out) const {
+  if (!has(key)) return false;
+  parser_->parse(get(key), path(key), out);
+  return true;
+}
+
+template <typename T>
+void Section::readRequired(const std::string& key, T* out) const {
+  parser_->parse(require(key), path(key), out);
+}
+
+void Parser::parseRoot(const YAML::Node& root, const fs::path& directory) {
+  record("", root);
+  const Section top = section(
+      root, "",
+      {"name", "description", "seed", "world", "map", "robot", "start", "goal", "goal_tolerance",
+       "duration", "hazard", "sensor", "gp", "risk", "planner", "outputs", "expect"});
+  if (!top.read("name", &scenario_.name)) {
+    scenario_.name = fs::path(scenario_.file).stem().string();
+  }
+  top.read("description", &scenario_.description);
+  top.read("seed", &scenario_.seed);
+  parseRobot(top);  // before start/goal: whether a heading is allowed depends on the type
+  parseMap(top, directory);
+  parseWorld(top);  // after map: a map_server map supplies the default bounds
+  parsePose(top, "start", &scenario_.start);
+  parsePose(top, "goal", &scenario_.goal);
+  top.read("goal_tolerance", &scenario_.goal_tolerance);
+  top.read("duration", &scenario_.duration_s);
+  parseHazard(top);
+  if (top.has("sensor")) {
+    const Section sensor = section(top.get("sensor"), "sensor", {"noise_variance", "spacing"});
+    sensor.read("noise_variance", &scenario_.sensor.noise_variance);
+    sensor.read("spacing", &scenario_.sensor.spacing);
+  }
+  parseGp(top);  // after sensor: the GP noise defaults to the sensor's
+  parseRisk(top);
+  parsePlanner(top);  // after risk: trigger_beta defaults to beta / 5
+  parseOutputs(top);
+  parseExpect(top);  // after risk: max_hazard defaults to alpha
+}
+
+void Parser::parseMap(const Section& root, const fs::path& directory) {
+  ScenarioMap& map = scenario_.map;
+  if (!root.has("map")) return;
+  const Section section_map =
+      section(root.get("map"), "map", {"circles", "rectangles", "polygons", "map_server"});
+  if (section_map.has("map_server")) {
+    for (const char* primitive : {"circles", "rectangles", "polygons"}) {
+      if (section_map.has(primitive)) {
+        fail(section_map.path(primitive),
+             "cannot be combined with map.map_server (a map is either primitives or a "
+             "map_server map)");
+      }
+    }
+    const std::string key = section_map.path("map_server");
+    std::string written;
+    section_map.read("map_server", &written);
+    if (written.empty()) fail(key, "must name a map_server YAML file");
+    const fs::path resolved = fs::path(written).is_absolute()
+                                  ? fs::path(written)
+                                  : (directory / written).lexically_normal();
+    map.map_server = resolved.string();
+    std::error_code error;
+    if (!fs::is_regular_file(resolved, error)) {
+      fail(key, "map file not found: " + map.map_server);
+    }
+    try {
+      map.grid = loadMapServerMap(map.map_server);
+    } catch (const std::exception& e) {
+      fail(key, std::string("cannot load the map: ") + e.what());
+    }
+    return;
+  }
+  if (section_map.has("circles")) {
+    const std::string path = section_map.path("circles");
+    const std::vector<YAML::Node> items = list(section_map.get("circles"), path);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const Section item = section(items[i], elementPath(path, i), {"centre", "radius"});
+      CircleObstacle circle;
+      item.readRequired("centre", &circle.centre);
+      item.readRequired("radius", &circle.radius);
+      map.obstacles.circles.push_back(circle);
+    }
+  }
+  if (section_map.has("rectangles")) {
+    const std::string path = section_map.path("rectangles");
+    const std::vector<YAML::Node> items = list(section_map.get("rectangles"), path);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const Section item = section(items[i], elementPath(path, i), {"centre", "size", "yaw"});
+      RectangleObstacle rectangle;
+      item.readRequired("centre", &rectangle.centre);
+      item.readRequired("size", &rectangle.size);
+      item.read("yaw", &rectangle.yaw_rad);
+      map.obstacles.rectangles.push_back(rectangle);
+    }
+  }
+  if (section_map.has("polygons")) {
+    const std::string path = section_map.path("polygons");
+    const std::vector<YAML::Node> items = list(section_map.get("polygons"), path);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const Section item = section(items[i], elementPath(path, i), {"vertices"});
+      const std::string vertices_path = item.path("vertices");
+      PolygonObstacle polygon;
+      const std::vector<YAML::Node> vertices = list(item.require("vertices"), vertices_path);
+      for (std::size_t k = 0; k < vertices.size(); ++k) {
+        Eigen::Vector2d vertex;
+        parse(vertices[k], elementPath(vertices_path, k), &vertex);
+        polygon.vertices.push_back(vertex);
+      }
+      map.obstacles.polygons.push_back(polygon);
+    }
+  }
+}
+
+void Parser::parseWorld(const Section& root) {
+  ScenarioWorld& world = scenario_.world;
+  const bool from_map = !scenario_.map.map_server.empty();
+  if (from_map) {
+    const OccupancyGrid& grid = scenario_.map.grid;
+    world.resolution = grid.resolution();
+    world.bounds.min = grid.origin();
+    world.bounds.max =
+        grid.origin() + grid.resolution() * Eigen::Vector2d(grid.width(), grid.height());
+    if (!root.has("world")) return;
+  }
+  const Section section_world =
+      section(root.require("world", "the world bounds, unless map.map_server gives them"), "world",
+              {"min", "max", "resolution"});
+  if (from_map) {
+    if (section_world.has("resolution")) {
+      fail(section_world.path("resolution"),
+           "not allowed with map.map_server: the map's own resolution (" +
+               formatNumber(world.resolution) + " m) is used");
+    }
+    section_world.read("min", &world.bounds.min);
+    section_world.read("max", &world.bounds.max);
+    return;
+  }
+  section_world.readRequired("min", &world.bounds.min);
+  section_world.readRequired("max", &world.bounds.max);
+  section_world.read("resolution", &world.resolution);
+}
+
+void Parser::parseRobot(const Section& root) {
+  if (!root.has("robot")) return;
+  ScenarioRobot& robot = scenario_.robot;
+  const Section section_robot =
+      section(root.get("robot"), "robot", {"type", "spheres", "max_speed"});
+  if (section_robot.has("type")) {
+    robot.type = parseName(section_robot.get("type"), section_robot.path("type"), parseRobotType);
+  }
+  if (section_robot.has("spheres")) {
+    const std::string path = section_robot.path("spheres");
+    robot.spheres.clear();
+    const std::vector<YAML::Node> items = list(section_robot.get("spheres"), path);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const Section item = section(items[i], elementPath(path, i), {"radius", "offset"});
+      BodySphere sphere;
+      item.read("radius", &sphere.radius);
+      item.read("offset", &sphere.offset);
+      robot.spheres.push_back(sphere);
+    }
+  }
+  double max_speed = 0.0;
+  if (section_robot.read("max_speed", &max_speed)) robot.max_speed_mps = max_speed;
+}
+
+void Parser::parsePose(const Section& root, const std::string& key, ScenarioPose* pose) {
+  const Section section_pose = section(root.require(key), key, {"position", "heading"});
+  section_pose.readRequired("position", &pose->position);
+  if (section_pose.has("heading") && scenario_.robot.type != RobotType::kCar) {
+    fail(section_pose.path("heading"),
+         "only a car has a heading (robot.type is " + toString(scenario_.robot.type) + ")");
+  }
+  section_pose.read("heading", &pose->heading_rad);
+}
+
+void Parser::parseHazard(const Section& root) {
+  if (!root.has("hazard")) return;
+  const Section hazard = section(root.get("hazard"), "hazard", {"sources"});
+  if (!hazard.has("sources")) return;
+  const std::string path = hazard.path("sources");
+  const std::vector<YAML::Node> items = list(hazard.get("sources"), path);
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const Section item = section(items[i], elementPath(path, i),
+                                 {"gain", "centre", "width", "phase", "orbit_radius"});
+    HazardSource source;
+    item.read("gain", &source.gain);
+    item.readRequired("centre", &source.centre);
+    Eigen::Vector2d width(source.width_x, source.width_y);
+    item.read("width", &width);
+    source.width_x = width.x();
+    source.width_y = width.y();
+    item.read("phase", &source.phase);
+    item.read("orbit_radius", &source.orbit_radius);
+    scenario_.hazard_sources.push_back(source);
+  }
+}
+
+void Parser::parseGp(const Section& root) {
+  GpHyperparameters& hyper = scenario_.gp.hyperparameters;
+  hyper.noise_variance = scenario_.sensor.noise_variance;
+  if (!root.has("gp")) return;
+  const Section gp = section(root.get("gp"), "gp",
+                             {"signal_variance", "length_scale", "noise_variance", "fit_period"});
+  gp.read("signal_variance", &hyper.signal_variance);
+  gp.read("length_scale", &hyper.length_scale);
+  gp.read("noise_variance", &hyper.noise_variance);
+  gp.read("fit_period", &scenario_.gp.fit_period);
+}
+
+void Parser::parseRisk(const Section& root) {
+  if (!root.has("risk")) return;
+  ScenarioRisk& risk = scenario_.risk;
+  const Section section_risk =
+      section(root.get("risk"), "risk",
+              {"enabled", "metric", "beta", "alpha", "gamma", "gradient", "sigma"});
+  section_risk.read("enabled", &risk.enabled);
+  if (section_risk.has("metric")) {
+    risk.cost.metric =
+        parseName(section_risk.get("metric"), section_risk.path("metric"), parseRiskMetricKind);
+  }
+  section_risk.read("beta", &risk.cost.beta);
+  section_risk.read("alpha", &risk.cost.alpha);
+  section_risk.read("gamma", &risk.cost.gamma);
+  if (section_risk.has("gradient")) {
+    risk.cost.gradient_form = choice<RiskGradientForm>(
+        section_risk.get("gradient"), section_risk.path("gradient"),
+        {{"exact", RiskGradientForm::kExact}, {"conservative", RiskGradientForm::kConservative}});
+  }
+  section_risk.read("sigma", &risk.sigma);
+}
+
+void Parser::parsePlanner(const Section& root) {
+  ScenarioPlanner& planner = scenario_.planner;
+  planner.bitstar.trigger_beta = scenario_.risk.cost.beta / 5.0;
+  if (!root.has("planner")) return;
+  const Section section_planner =
+      section(root.get("planner"), "planner", {"type", "igpmp2", "bitstar"});
+  if (section_planner.has("type")) {
+    planner.type =
+        choice<PlannerKind>(section_planner.get("type"), section_planner.path("type"),
+                            {{"igpmp2", PlannerKind::kIgpmp2}, {"bitstar", PlannerKind::kBitStar}});
+  }
+  if (section_planner.has("igpmp2")) {
+    Igpmp2Settings& s = planner.igpmp2;
+    const Section igpmp2 = section(
+        section_planner.get("igpmp2"), section_planner.path("igpmp2"),
+        {"support_states", "qc", "obstacle_sigma", "obstacle_epsilon", "interpolation_points",
+         "nonholonomic_sigma", "velocity_sigma", "max_iterations", "linear_solver"});
+    igpmp2.read("support_states", &s.support_states);
+    igpmp2.read("qc", &s.qc);
+    igpmp2.read("obstacle_sigma", &s.obstacle_sigma);
+    igpmp2.read("obstacle_epsilon", &s.obstacle_epsilon);
+    igpmp2.read("interpolation_points", &s.interpolation_points);
+    igpmp2.read("nonholonomic_sigma", &s.nonholonomic_sigma);
+    igpmp2.read("velocity_sigma", &s.velocity_sigma);
+    igpmp2.read("max_iterations", &s.max_iterations);
+    if (igpmp2.has("linear_solver")) {
+      s.linear_solver = choice<ceres::LinearSolverType>(
+          igpmp2.get("linear_solver"), igpmp2.path("linear_solver"),
+          {{"dense_qr", ceres::DENSE_QR},
+           {"sparse_normal_cholesky", ceres::SPARSE_NORMAL_CHOLESKY}});
+    }
+  }
+  if (section_planner.has("bitstar")) {
+    BitStarSettings& s = planner.bitstar;
+    const Section bitstar = section(
+        section_planner.get("bitstar"), section_planner.path("bitstar"),
+        {"budget_s", "max_iterations", "edge_resolution", "trigger_beta", "samples_per_batch"});
+    bitstar.read("budget_s", &s.budget_s);
+    bitstar.read("max_iterations", &s.max_iterations);
+    bitstar.read("edge_resolution", &s.edge_resolution);
+    bitstar.read("trigger_beta", &s.trigger_beta);
+    bitstar.read("samples_per_batch", &s.samples_per_batch);
+  }
+}
+
+void Parser::parseOutputs(const Section& root) {
+  if (!root.has("outputs")) return;
+  ScenarioOutputs& outputs = scenario_.outputs;
+  const Section section_outputs =
+      section(root.get("outputs"), "outputs", {"snapshots", "animation", "field_resolution"});
+  if (section_outputs.has("snapshots")) {
+    const YAML::Node snapshots = section_outputs.get("snapshots");
+    const std::string path = section_outputs.path("snapshots");
+    if (snapshots.IsSequence()) {
+      outputs.snapshot_count = 0;
+      const std::vector<YAML::Node> items = list(snapshots, path);
+      for (std::size_t i = 0; i < items.size(); ++i) {
+        int step = 0;
+        parse(items[i], elementPath(path, i), &step);
+        outputs.snapshot_steps.push_back(step);
+      }
+    } else if (snapshots.IsScalar()) {
+      parse(snapshots, path, &outputs.snapshot_count);
+    } else {
+      fail(path, "expected a count or a list of step indices, got " + describe(snapshots));
+    }
+  }
+  section_outputs.read("animation", &outputs.animation);
+  section_outputs.read("field_resolution", &outputs.field_resolution);
+}
+
+void Parser::parseExpect(const Section& root) {
+  ScenarioExpect& expect = scenario_.expect;
+  expect.max_hazard = scenario_.risk.cost.alpha;
+  if (!root.has("expect")) return;
+  const Section section_expect =
+      section(root.get("expect"), "expect", {"max_hazard", "risk_matters"});
+  section_expect.read("max_hazard", &expect.max_hazard);
+  section_expect.read("risk_matters", &expect.risk_matters);
+}
+
+// Value checks on the struct, each failure located through Scenario::locate.
+class Checker {
+ public:
+  explicit Checker(const Scenario& scenario) : scenario_(scenario) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& message) const {
+    throw ScenarioError(scenario_.locate(path), path, message);
+  }
+  void require(bool ok, const std::string& path, const std::string& message) const {
+    if (!ok) fail(path, message);
+  }
+  void finite(double value, const std::string& path) const {
+    require(std::isfinite(value), path, "must be a finite number, got " + formatNumber(value));
+  }
+  void finite(const Eigen::Vector2d& value, const std::string& path) const {
+    for (int i = 0; i < 2; ++i) finite(value[i], elementPath(path, i));
+  }
+  void positive(double value, const std::string& path) const {
+    finite(value, path);
+    require(value > 0.0, path, "must be > 0, got " + formatNumber(value));
+  }
+  void nonNegative(double value, const std::string& path) const {
+    finite(value, path);
+    require(value >= 0.0, path, "must be >= 0, got " + formatNumber(value));
+  }
+  void inRange(double value, double lo, double hi, bool open, const std::string& path,
+               const std::string& range_text) const {
+    const bool inside = open ? (value > lo && value < hi) : (value >= lo && value <= hi);
+    require(inside, path, "must be in " + range_text + ", got " + formatNumber(value));
+  }
+  void atLeast(int value, int lo, const std::string& path) const {
+    require(value >= lo, path,
+            "must be >= " + std::to_string(lo) + ", got " + std::to_string(value));
+  }
+  void gridSize(const WorldBounds& bounds, double resolution, const std::string& path) const {
+    const Eigen::Vector2d extent = bounds.max - bounds.min;
+    const double nx = cellsToCover(extent.x(), resolution);
+    const double ny = cellsToCover(extent.y(), resolution);
+    require(nx <= kMaxCellsPerSide && ny <= kMaxCellsPerSide && nx * ny <= kMaxCells, path,
+            formatNumber(resolution) + " m gives a " + formatNumber(nx) + " x " + formatNumber(ny) +
+                " grid; at most " + formatNumber(kMaxCellsPerSide) + " cells per side and " +
+                formatNumber(kMaxCells) + " in total are allowed");
+  }
+
+  void checkAll() const;
+
+ private:
+  void checkWorldAndMap() const;
+  void checkRobotAndPoses() const;
+  void checkHazardSensorGp() const;
+  void checkRisk() const;
+  void checkPlanner() const;
+  void checkOutputsAndExpect() const;
+
+  const Scenario& scenario_;
+};
+
+void Checker::checkAll() const {
+  checkWorldAndMap();
+  checkRobotAndPoses();
+  checkHazardSensorGp();
+  checkRisk();
+  checkPlanner();
+  checkOutputsAndExpect();
+}
+
+void Checker::checkWorldAndMap() const {
+  const ScenarioWorld& world = scenario_.world;
+  finite(world.bounds.min, "world.min");
+  finite(world.bounds.max, "world.max");
+  require((world.bounds.max.array() > world.bounds.min.array()).all(), "world.max",
+          "must exceed world.min " + formatPoint(world.bounds.min) + " in x and y, got " +
+              formatPoint(world.bounds.max));
+  positive(world.resolution, "world.resolution");
+  if (scenario_.map.grid.width() == 0) gridSize(world.bounds, world.resolution, "world.resolution");
+
+  const ObstacleSet& obstacles = scenario_.map.obstacles;
+  for (std::size_t i = 0; i < obstacles.circles.size(); ++i) {
+    const std::string path = elementPath("map.circles", i);
+    finite(obstacles.circles[i].centre, path + ".centre");
+    positive(obstacles.circles[i].radius, path + ".radius");
+  }
+  for (std::size_t i = 0; i < obstacles.rectangles.size(); ++i) {
+    const std::string path = elementPath("map.rectangles", i);
+    const RectangleObstacle& rectangle = obstacles.rectangles[i];
+    finite(rectangle.centre, path + ".centre");
+    for (int k = 0; k < 2; ++k) positive(rectangle.size[k], elementPath(path + ".size", k));
+    finite(rectangle.yaw_rad, path + ".yaw");
+  }
+  for (std::size_t i = 0; i < obstacles.polygons.size(); ++i) {
+    const std::string path = elementPath("map.polygons", i) + ".vertices";
+    const std::vector<Eigen::Vector2d>& vertices = obstacles.polygons[i].vertices;
+    require(vertices.size() >= 3, path,
+            "a polygon needs at least 3 vertices, got " + std::to_string(vertices.size()));
+    double twice_area = 0.0;  // shoelace formula
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+      finite(vertices[k], elementPath(path, k));
+      const Eigen::Vector2d& a = vertices[k];
+      const Eigen::Vector2d& b = vertices[(k + 1) % vertices.size()];
+      twice_area += a.x() * b.y() - b.x() * a.y();
+    }
+    require(twice_area != 0.0, path, "the polygon has zero area");
+  }
+}
+
+void Checker::checkRobotAndPoses() const {
+  const ScenarioRobot& robot = scenario_.robot;
+  require(!robot.spheres.empty(), "robot.spheres", "the robot needs at least one sphere");
+  for (std::size_t i = 0; i < robot.spheres.size(); ++i) {
+    const std::string path = elementPath("robot.spheres", i);
+    positive(robot.spheres[i].radius, path + ".radius");
+    finite(robot.spheres[i].offset, path + ".offset");
+  }
+  if (robot.max_speed_mps) positive(*robot.max_speed_mps, "robot.max_speed");
+  for (const auto& [key, pose] :
+       {std::pair<std::string, const ScenarioPose*>{"start", &scenario_.start},
+        {"goal", &scenario_.goal}}) {
+    finite(pose->position, key + ".position");
+    finite(pose->heading_rad, key + ".heading");
+  }
+  positive(scenario_.goal_tolerance, "goal_tolerance");
+  positive(scenario_.duration_s, "duration");
+}
+
+void Checker::checkHazardSensorGp() const {
+  for (std::size_t i = 0; i < scenario_.hazard_sources.size(); ++i) {
+    const std::string path = elementPath("hazard.sources", i);
+    const HazardSource& source = scenario_.hazard_sources[i];
+    positive(source.gain, path + ".gain");
+    finite(source.centre, path + ".centre");
+    positive(source.width_x, path + ".width[0]");
+    positive(source.width_y, path + ".width[1]");
+    finite(source.phase, path + ".phase");
+    inRange(source.phase, 0.0, 1.0, false, path + ".phase", "[0, 1]");
+    nonNegative(source.orbit_radius, path + ".orbit_radius");
+  }
+  nonNegative(scenario_.sensor.noise_variance, "sensor.noise_variance");
+  nonNegative(scenario_.sensor.spacing, "sensor.spacing");
+
+  const GpHyperparameters& hyper = scenario_.gp.hyperparameters;
+  positive(hyper.signal_variance, "gp.signal_variance");
+  positive(hyper.length_scale, "gp.length_scale");
+  if (!(hyper.noise_variance > 0.0) && scenario_.locations.count("gp.noise_variance") == 0) {
+    fail("gp.noise_variance", "must be > 0, but defaults to sensor.noise_variance = " +
+                                  formatNumber(scenario_.sensor.noise_variance) +
+                                  "; set gp.noise_variance");
+  }
+  positive(hyper.noise_variance, "gp.noise_variance");
+  atLeast(scenario_.gp.fit_period, 0, "gp.fit_period");
+}
+
+void Checker::checkRisk() const {
+  const ScenarioRisk& risk = scenario_.risk;
+  finite(risk.cost.beta, "risk.beta");
+  inRange(risk.cost.beta, 0.0, 1.0, true, "risk.beta", "(0, 1)");
+  positive(risk.cost.alpha, "risk.alpha");
+  positive(risk.cost.gamma, "risk.gamma");
+  positive(risk.sigma, "risk.sigma");
+}
+
+void Checker::checkPlanner() const {
+  const Igpmp2Settings& igpmp2 = scenario_.planner.igpmp2;
+  const std::string g = "planner.igpmp2.";
+  atLeast(igpmp2.support_states, 1, g + "support_states");
+  require(igpmp2.support_states <= kMaxSupportStates, g + "support_states",
+          "must be <= " + std::to_string(kMaxSupportStates) + ", got " +
+              std::to_string(igpmp2.support_states));
+  positive(igpmp2.qc, g + "qc");
+  positive(igpmp2.obstacle_sigma, g + "obstacle_sigma");
+  nonNegative(igpmp2.obstacle_epsilon, g + "obstacle_epsilon");
+  atLeast(igpmp2.interpolation_points, 0, g + "interpolation_points");
+  positive(igpmp2.nonholonomic_sigma, g + "nonholonomic_sigma");
+  positive(igpmp2.velocity_sigma, g + "velocity_sigma");
+  atLeast(igpmp2.max_iterations, 1, g + "max_iterations");
+  require(igpmp2.linear_solver == ceres::DENSE_QR ||
+              igpmp2.linear_solver == ceres::SPARSE_NORMAL_CHOLESKY,
+          g + "linear_solver", "must be dense_qr or sparse_normal_cholesky");
+
+  const BitStarSettings& bitstar = scenario_.planner.bitstar;
+  const std::string b = "planner.bitstar.";
+  positive(bitstar.budget_s, b + "budget_s");
+  atLeast(bitstar.max_iterations, 0, b + "max_iterations");
+  positive(bitstar.edge_resolution, b + "edge_resolution");
+  finite(bitstar.trigger_beta, b + "trigger_beta");
+  // β′ < β: the trigger compares the new estimate against the old, more conservative bound.
+  inRange(bitstar.trigger_beta, 0.0, scenario_.risk.cost.beta, true, b + "trigger_beta",
+          "(0, risk.beta = " + formatNumber(scenario_.risk.cost.beta) + ")");
+  atLeast(bitstar.samples_per_batch, 1, b + "samples_per_batch");
+}
+
+void Checker::checkOutputsAndExpect() const {
+  const ScenarioOutputs& outputs = scenario_.outputs;
+  for (std::size_t i = 0; i < outputs.snapshot_steps.size(); ++i) {
+    const std::string path = elementPath("outputs.snapshots", i);
+    atLeast(outputs.snapshot_steps[i], 0, path);
+    require(i == 0 || outputs.snapshot_steps[i] > outputs.snapshot_steps[i - 1], path,
+            "snapshot steps must be increasing, got " + std::to_string(outputs.snapshot_steps[i]) +
+                " after " + std::to_string(i > 0 ? outputs.snapshot_steps[i - 1] : 0));
+  }
+  atLeast(outputs.snapshot_count, 0, "outputs.snapshots");
+  positive(outputs.field_resolution, "outputs.field_resolution");
+  gridSize(scenario_.world.bounds, outputs.field_resolution, "outputs.field_resolution");
+  nonNegative(scenario_.expect.max_hazard, "expect.max_hazard");
+}
+
+void checkPose(const Scenario& scenario, const World& world, const RobotModel& robot,
+               const CollisionChecker& checker, const std::string& key, const ScenarioPose& pose) {
+  auto fail = [&](const std::string& message) {
+    throw ScenarioError(scenario.locate(key), key, message);
+  };
+  if (!world.bounds.contains(pose.position)) {
+    fail("position " + formatPoint(pose.position) + " is outside the world bounds " +
+         formatBounds(world.bounds));
+  }
+  const CollisionReport report = checker.check(robot, {toConfiguration(pose, robot.type())});
+  if (!report.inside_bounds) {
+    fail("the robot at " + formatPoint(pose.position) + " reaches outside the world bounds " +
+         formatBounds(world.bounds) + " (body sphere centred at " +
+         formatPoint(report.first_collision_point) + ")");
+  }
+  if (!report.collision_free) {
+    fail("the robot at " + formatPoint(pose.position) +
+         " overlaps an obstacle (body sphere centred at " +
+         formatPoint(report.first_collision_point) + ", clearance " +
+         formatMeasure(report.min_clearance) + " m)");
+  }
+}
+
+}  // namespace
+
+ScenarioError::ScenarioError(SourceLocation location, std::string key_path, std::string message)
+    : std::runtime_error(formatError(location, key_path, message)),
+      location_(std::move(location)),
+      key_path_(std::move(key_path)),
+      message_(oneLine(std::move(message))) {}
+
+SourceLocation Scenario::locate(const std::string& key_path) const {
+  std::string path = key_path;
+  while (true) {
+    const auto it = locations.find(path);
+    if (it != locations.end()) return it->second;
+    if (path.empty()) return {file, 0, 0};
+    const std::size_t cut = path.find_last_of(".[");
+    path = cut == std::string::npos ? "" : path.substr(0, cut);
+  }
+}
+
+Scenario loadScenario(const std::string& path) {
+  Scenario scenario;
+  scenario.file = path;
+  auto fail = [&](int line, int column, const std::string& message) {
+    throw ScenarioError({path, line, column}, "", message);
+  };
+  std::error_code error;
+  if (!fs::exists(path, error)) fail(0, 0, "cannot open scenario file: no such file");
+  if (fs::is_directory(path, error)) fail(0, 0, "is a directory, not a scenario file");
+  std::ifstream in(path);
+  if (!in) fail(0, 0, "cannot open scenario file for reading");
+
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(in);
+  } catch (const YAML::Exception& e) {
+    const SourceLocation where = locationOf(path, e.mark);
+    fail(where.line, where.column, "YAML syntax error: " + e.msg);
+  }
+  if (documents.empty() || (documents.size() == 1 && documents[0].IsNull())) {
+    fail(1, 1, "the file is empty: a scenario needs at least start, goal and world");
+  }
+  if (documents.size() > 1) {
+    const SourceLocation where = locationOf(path, documents[1].Mark());
+    fail(where.line, where.column,
+         "a scenario file holds one YAML document, found " + std::to_string(documents.size()));
+  }
+  Parser(&scenario).parseRoot(documents[0], fs::path(path).parent_path());
+  checkScenarioValues(scenario);
+  return scenario;
+}
+
+void checkScenarioValues(const Scenario& scenario) { Checker(scenario).checkAll(); }
+
+World buildWorld(const Scenario& scenario) {
+  const ScenarioWorld& w = scenario.world;
+  OccupancyGrid grid = scenario.map.grid;
+  if (grid.width() == 0) {
+    const Eigen::Vector2d extent = w.bounds.max - w.bounds.min;
+    grid = rasterize(scenario.map.obstacles, w.bounds.min, w.resolution,
+                     static_cast<int>(cellsToCover(extent.x(), w.resolution)),
+                     static_cast<int>(cellsToCover(extent.y(), w.resolution)));
+  }
+  World world = makeWorld(std::move(grid));
+  world.bounds = w.bounds;
+  return world;
+}
+
+RobotModel buildRobot(const Scenario& scenario) {
+  return RobotModel(scenario.robot.type, scenario.robot.spheres);
+}
+
+Eigen::VectorXd toConfiguration(const ScenarioPose& pose, RobotType type) {
+  if (type == RobotType::kPoint) return pose.position;
+  return Eigen::Vector3d(pose.position.x(), pose.position.y(), pose.heading_rad);
+}
+
+void validateScenario(const Scenario& scenario, const World& world) {
+  const RobotModel robot = buildRobot(scenario);
+  const CollisionChecker checker(world);
+  checkPose(scenario, world, robot, checker, "start", scenario.start);
+  checkPose(scenario, world, robot, checker, "goal", scenario.goal);
+}
+
+}  // namespace riskplan
