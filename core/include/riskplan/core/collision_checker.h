@@ -17,11 +17,38 @@ struct CollisionReport {
   // min over configurations and spheres of (distance from centre to nearest occupied
   // square − radius), m; capped at kMaxReportedClearance when nothing is that close.
   double min_clearance = 0.0;
+  // First configuration that is not collision-free (a sphere touching or overlapping an
+  // occupied square, or leaving the bounds), −1 if none; the point is that sphere's centre.
   int first_collision_index = -1;  // index into the configurations, −1 if none
   Eigen::Vector2d first_collision_point = Eigen::Vector2d::Zero();
 };
 
 constexpr double kMaxReportedClearance = 5.0;  // m
+
+// The checker with its per-world index (for each grid row, the nearest occupied cell left and
+// right of every cell, O(cells) to build) kept for repeated checks against one world.
+// checkCollisions builds one per call. Holds copies, so the World may go away afterwards.
+// Space outside the occupancy grid but inside the bounds counts as free.
+class CollisionChecker {
+ public:
+  explicit CollisionChecker(const World& world);
+
+  CollisionReport check(const RobotModel& robot,
+                        const std::vector<Eigen::VectorXd>& configurations) const;
+
+  // Exact Euclidean distance from p to the nearest occupied cell (a solid closed square),
+  // or max_distance_m when no occupied cell is closer than that; 0 inside an occupied cell.
+  double distanceToOccupied(const Eigen::Vector2d& p, double max_distance_m) const;
+
+ private:
+  WorldBounds bounds_;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double resolution_ = 1.0;
+  int width_ = 0;
+  int height_ = 0;
+  std::vector<int> next_occupied_right_;  // [iy·W + ix]: smallest occupied i ≥ ix, or W
+  std::vector<int> next_occupied_left_;   // [iy·W + ix]: largest occupied i ≤ ix, or −1
+};
 
 // configurations: each of length robot.configurationDim(). Checks exactly the given
 // configurations; use densifyPolyline (or GP interpolation) to make them dense.

@@ -1,0 +1,7 @@
+image: test_small_inverted.png
+mode: trinary
+resolution: 0.1
+origin: [-1, 2, 0.0]
+negate: 1
+occupied_thresh: 0.65
+free_thresh: 0.196
