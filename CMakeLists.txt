@@ -45,12 +45,14 @@ foreach(module IN LISTS RISKPLAN_MODULES)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${module}/include>)
 endforeach()
 target_include_directories(riskplan PUBLIC $<INSTALL_INTERFACE:include>)
-target_include_directories(riskplan PRIVATE ${STB_INCLUDE_DIR} ${OMPL_INCLUDE_DIRS})
+target_include_directories(riskplan PRIVATE ${STB_INCLUDE_DIR})
+# OMPL types appear in the BIT* objective's public header.
+target_include_directories(riskplan SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_compile_options(riskplan PRIVATE -Wall -Wextra)
 target_compile_definitions(riskplan PRIVATE RISKPLAN_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(riskplan
-  PUBLIC Eigen3::Eigen Ceres::ceres
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json ${OMPL_LIBRARIES})
+  PUBLIC Eigen3::Eigen Ceres::ceres ${OMPL_LIBRARIES}
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
 add_subdirectory(apps)
 

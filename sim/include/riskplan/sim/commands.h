@@ -1,0 +1,31 @@
+#pragma once
+// The command-line tool's commands as library functions (apps/riskplan_main.cpp only parses
+// arguments). Each returns the process exit status:
+//   0  success (replay: goal reached, no collision, exposure within the scenario's bound)
+//   1  the run completed but failed its mission (metrics and figures are still written)
+//   2  bad input: scenario file, options, or an output directory that exists without --force
+//   3  internal failure (plotting failed, unexpected exception)
+
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+namespace riskplan {
+
+struct ReplayCommandOptions {
+  std::string scenario_path;
+  std::string out_dir;
+  bool force = false;               // clear riskplan's own outputs in an existing directory
+  bool quiet = false;               // no progress lines
+  bool plots = true;                // run the plotting script
+  std::optional<bool> risk_enabled; // override the scenario's risk.enabled
+  std::string plot_script;          // apps/plot_run.py
+  std::string python = "/usr/bin/python3";
+};
+
+int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::ostream& err);
+
+// Parses and checks the scenario, builds its world and checks start and goal; runs nothing.
+int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err);
+
+}  // namespace riskplan

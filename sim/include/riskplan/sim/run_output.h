@@ -1,0 +1,63 @@
+#pragma once
+// Writes a run directory in the format apps/plot_run.py reads (its docstring is the
+// contract): fields on a grid, the executed path, every plan, GP samples, triggers, per-step
+// records, run.json, metrics.json (deterministic values only) and timing.json (wall times).
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "riskplan/core/hazard_field.h"
+#include "riskplan/core/world.h"
+#include "riskplan/gp/risk_cost.h"
+#include "riskplan/sim/episode.h"
+
+namespace riskplan {
+
+struct RunDescription {
+  std::string scenario_name;
+  std::string planner;  // "igpmp2" | "bitstar"
+  std::string robot;    // "point" | "car"
+  double alpha = 0.0;
+  std::string risk_metric;  // "cvar" | "var" | "mean"
+  double beta = 0.05;
+  WorldBounds bounds;
+  double robot_radius = 0.0;
+  Eigen::VectorXd start;
+  Eigen::VectorXd goal;
+  std::vector<int> snapshot_steps;
+  bool animation = true;
+  double field_resolution = 0.1;  // m
+};
+
+// Serialises the metrics with fixed key order; every value is a deterministic function of the
+// scenario and seed (wall-clock times go to timing.json instead).
+std::string metricsToJson(const EpisodeMetrics& metrics, int indent = 2);
+
+class RunRecorder {
+ public:
+  // Creates out_dir (must not exist or be empty; the CLI enforces --force) and writes the
+  // static fields (true hazard, SDF) on the figure grid.
+  RunRecorder(std::string out_dir, RunDescription description, const World& world,
+              const HazardField& hazard);
+
+  // Call from the episode progress callback: writes the belief grid (r_β of the GP as it is
+  // now) and the plan if the step replanned.
+  void recordStep(const StepRecord& record, const RiskCost& belief);
+
+  // Everything else, once the episode is over.
+  void finish(const EpisodeResult& result) const;
+
+  void setSnapshotSteps(std::vector<int> steps) { description_.snapshot_steps = std::move(steps); }
+  const std::string& directory() const { return out_dir_; }
+
+ private:
+  std::string out_dir_;
+  RunDescription description_;
+  HazardField hazard_;
+  Eigen::Vector2d grid_origin_;
+  int nx_ = 0;
+  int ny_ = 0;
+};
+
+}  // namespace riskplan

@@ -1,0 +1,50 @@
+#pragma once
+// A scenario file end to end: the world, robot, hazard, GP belief and the planner it names,
+// run through the closed-loop episode, optionally written as a run directory.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "riskplan/core/scenario.h"
+#include "riskplan/sim/episode.h"
+#include "riskplan/sim/online_planner.h"
+
+namespace riskplan {
+
+// Everything an episode of a scenario needs, built once (world, GP, risk cost, planner).
+struct ScenarioSetup {
+  std::shared_ptr<const World> world;
+  RobotModel robot;
+  HazardField hazard;
+  std::shared_ptr<GaussianProcess> gp;  // the planner's belief, filled by the episode
+  std::shared_ptr<const RiskCost> risk;  // r_β on that GP (recorded even when not planned with)
+  std::unique_ptr<OnlinePlanner> planner;
+  RobotState start;
+  EpisodeSettings episode;
+};
+
+struct ScenarioOverrides {
+  std::optional<bool> risk_enabled;  // e.g. false: the same scenario, risk-unaware
+};
+
+// Loads nothing: takes a checked scenario (loadScenario + validateScenario) and builds its run.
+ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& overrides = {});
+
+// Runs the episode of a scenario; progress is called after every step.
+EpisodeResult runScenario(const Scenario& scenario, const ScenarioOverrides& overrides = {},
+                          const EpisodeProgress& progress = {});
+
+struct ReplayOptions {
+  std::string out_dir;        // written as apps/plot_run.py reads it
+  ScenarioOverrides overrides;
+  // Per-step progress line to this stream (nullptr: silent).
+  std::function<void(const std::string&)> progress;
+};
+
+// runScenario plus the run directory (fields, CSVs, run.json, metrics.json, timing.json). The
+// directory must not exist or be empty; the CLI asks for --force before clearing one.
+EpisodeResult replayScenario(const Scenario& scenario, const ReplayOptions& options);
+
+}  // namespace riskplan

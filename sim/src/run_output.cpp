@@ -1,0 +1,204 @@
+#include "riskplan/sim/run_output.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace riskplan {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string stepName(const char* prefix, int step) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%s_step_%04d.csv", prefix, step);
+  return buffer;
+}
+
+std::ofstream openForWriting(const fs::path& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+  out.precision(9);
+  return out;
+}
+
+// %.9g keeps the CSVs exact enough to replot, and identical text for identical doubles.
+std::string number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.9g", v);
+  return buffer;
+}
+
+nlohmann::json vectorJson(const Eigen::VectorXd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+double theta(const Eigen::VectorXd& q) { return q.size() >= 3 ? q[2] : 0.0; }
+
+}  // namespace
+
+std::string metricsToJson(const EpisodeMetrics& m, int indent) {
+  nlohmann::ordered_json j;
+  j["goal_reached"] = m.goal_reached;
+  j["collision_free"] = m.collision_free;
+  j["min_clearance_m"] = m.min_clearance_m;
+  j["max_true_hazard"] = m.max_true_hazard;
+  j["integrated_true_hazard"] = m.integrated_true_hazard;
+  j["length_above_alpha_m"] = m.length_above_alpha_m;
+  j["path_length_m"] = m.path_length_m;
+  j["time_to_goal_s"] = m.time_to_goal_s;
+  j["final_goal_distance_m"] = m.final_goal_distance_m;
+  j["steps"] = m.steps;
+  j["replans"] = m.replans;
+  j["failed_replans"] = m.failed_replans;
+  j["triggers"] = m.triggers;
+  j["max_tracking_error_m"] = m.max_tracking_error_m;
+  j["num_samples"] = m.num_samples;
+  return j.dump(indent);
+}
+
+RunRecorder::RunRecorder(std::string out_dir, RunDescription description, const World& world,
+                         const HazardField& hazard)
+    : out_dir_(std::move(out_dir)), description_(std::move(description)), hazard_(hazard) {
+  if (!(description_.field_resolution > 0.0)) {
+    throw std::invalid_argument("RunRecorder: field_resolution must be positive");
+  }
+  const fs::path root(out_dir_);
+  fs::create_directories(root / "fields");
+  fs::create_directories(root / "plans");
+
+  const WorldBounds& b = description_.bounds;
+  const double dx = description_.field_resolution;
+  nx_ = std::max(2, static_cast<int>(std::floor((b.max.x() - b.min.x()) / dx)) + 1);
+  ny_ = std::max(2, static_cast<int>(std::floor((b.max.y() - b.min.y()) / dx)) + 1);
+  grid_origin_ = b.min;
+  {
+    nlohmann::ordered_json grid{{"x0", grid_origin_.x()}, {"y0", grid_origin_.y()}, {"dx", dx},
+                                {"nx", nx_}, {"ny", ny_}};
+    openForWriting(root / "fields" / "grid.json") << grid.dump(2) << "\n";
+  }
+  std::ofstream hazard_out = openForWriting(root / "fields" / "true_hazard.csv");
+  std::ofstream sdf_out = openForWriting(root / "fields" / "sdf.csv");
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) {
+      const Eigen::Vector2d p = grid_origin_ + dx * Eigen::Vector2d(i, j);
+      const char* sep = i + 1 < nx_ ? "," : "\n";
+      hazard_out << number(hazard.value(p)) << sep;
+      sdf_out << number(world.sdf.distance(p)) << sep;
+    }
+  }
+}
+
+void RunRecorder::recordStep(const StepRecord& record, const RiskCost& belief) {
+  const fs::path root(out_dir_);
+  {
+    std::ofstream out = openForWriting(root / "fields" / stepName("belief", record.step));
+    const double dx = description_.field_resolution;
+    for (int j = 0; j < ny_; ++j) {
+      for (int i = 0; i < nx_; ++i) {
+        const Eigen::Vector2d p = grid_origin_ + dx * Eigen::Vector2d(i, j);
+        out << number(belief.risk(p)) << (i + 1 < nx_ ? "," : "\n");
+      }
+    }
+  }
+  if (record.step == 0 || record.update.replanned) {
+    std::ofstream out = openForWriting(root / "plans" / stepName("plan", record.step));
+    out << "x,y,theta\n";
+    for (const ReferenceSample& s : record.update.plan) {
+      if (s.t + 1e-9 < record.state.t) continue;  // only what lies ahead of the robot
+      out << number(s.q[0]) << "," << number(s.q[1]) << "," << number(theta(s.q)) << "\n";
+    }
+  }
+}
+
+void RunRecorder::finish(const EpisodeResult& result) const {
+  const fs::path root(out_dir_);
+  {
+    std::ofstream out = openForWriting(root / "executed.csv");
+    out << "step,t,x,y,theta,true_hazard\n";
+    // Map each executed state to the step it leads to: states after step k's time belong to
+    // step k + 1.
+    std::size_t next_step = 0;
+    const auto& steps = result.steps;
+    for (const RobotState& s : result.executed) {
+      while (next_step + 1 < steps.size() && s.t > steps[next_step].state.t + 1e-9) ++next_step;
+      const int step = steps.empty() ? 0 : steps[next_step].step;
+      out << step << "," << number(s.t) << "," << number(s.q[0]) << "," << number(s.q[1]) << ","
+          << number(theta(s.q)) << "," << number(hazard_.value(s.q.head<2>())) << "\n";
+    }
+  }
+  {
+    std::ofstream out = openForWriting(root / "samples.csv");
+    out << "step,x,y,z\n";
+    for (const HazardSample& s : result.samples) {
+      out << s.step << "," << number(s.position.x()) << "," << number(s.position.y()) << ","
+          << number(s.value) << "\n";
+    }
+  }
+  {
+    std::ofstream out = openForWriting(root / "triggers.csv");
+    out << "step,x,y\n";
+    for (const StepRecord& r : result.steps) {
+      if (!r.update.triggered) continue;
+      out << r.step << "," << number(r.update.trigger_point.x()) << ","
+          << number(r.update.trigger_point.y()) << "\n";
+    }
+  }
+  nlohmann::ordered_json timing;
+  timing["note"] = "wall-clock times; not deterministic, hence not in metrics.json";
+  timing["planning_time_median_ms"] = result.metrics.planning_time_median_ms;
+  timing["planning_time_p95_ms"] = result.metrics.planning_time_p95_ms;
+  timing["planning_time_max_ms"] = result.metrics.planning_time_max_ms;
+  nlohmann::json per_step = nlohmann::json::array();
+  {
+    std::ofstream out = openForWriting(root / "steps.csv");
+    out << "step,t,planning_time_ms,max_plan_risk,num_samples,replanned,solver_iterations,"
+           "tracking_error_m,plan_usable\n";
+    for (const StepRecord& r : result.steps) {
+      out << r.step << "," << number(r.state.t) << "," << number(1e3 * r.update.planning_time_s)
+          << "," << number(r.max_plan_risk) << "," << r.num_samples << ","
+          << (r.update.replanned ? 1 : 0) << "," << r.update.solver_iterations << ","
+          << number(r.tracking_error_m) << "," << (r.update.plan_usable ? 1 : 0) << "\n";
+      per_step.push_back(1e3 * r.update.planning_time_s);
+    }
+  }
+  timing["planning_time_per_step_ms"] = per_step;
+  openForWriting(root / "timing.json") << timing.dump(2) << "\n";
+  openForWriting(root / "metrics.json") << metricsToJson(result.metrics) << "\n";
+
+  nlohmann::ordered_json run;
+  run["scenario"] = description_.scenario_name;
+  run["planner"] = description_.planner;
+  run["robot"] = description_.robot;
+  run["alpha"] = description_.alpha;
+  run["risk_metric"] = description_.risk_metric;
+  run["beta"] = description_.beta;
+  run["bounds"] = {{"min", {description_.bounds.min.x(), description_.bounds.min.y()}},
+                   {"max", {description_.bounds.max.x(), description_.bounds.max.y()}}};
+  run["robot_radius"] = description_.robot_radius;
+  run["start"] = vectorJson(description_.start);
+  run["goal"] = vectorJson(description_.goal);
+  // Snapshots the run never reached (it ended early) are dropped: the plotter needs each one
+  // in steps.csv.
+  nlohmann::json snapshots = nlohmann::json::array();
+  for (int step : description_.snapshot_steps) {
+    for (const StepRecord& r : result.steps) {
+      if (r.step == step) {
+        snapshots.push_back(step);
+        break;
+      }
+    }
+  }
+  run["snapshot_steps"] = snapshots;
+  run["animation"] = description_.animation;
+  openForWriting(root / "run.json") << run.dump(2) << "\n";
+}
+
+}  // namespace riskplan

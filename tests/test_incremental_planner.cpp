@@ -1,0 +1,159 @@
+// Risk-aware iGPMP2's replanning contract: traversed states are held bit-identical, a replan
+// of a converged plan under an unchanged GP is a no-op, the GP updates reach the risk factor,
+// and a replan that cannot be made collision-free is rejected, never reported as usable.
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "riskplan/core/collision_checker.h"
+#include "riskplan/core/occupancy_grid.h"
+#include "riskplan/gp/risk_cost.h"
+#include "riskplan/optim/incremental_planner.h"
+
+namespace riskplan {
+namespace {
+
+constexpr double kConvergedTolerance = 2e-3;  // m, m/s: LM stops at a relative cost change
+
+std::shared_ptr<const World> centralObstacleWorld() {
+  ObstacleSet obstacles;
+  obstacles.circles.push_back({Eigen::Vector2d(5.0, 5.0), 1.5});
+  return std::make_shared<const World>(
+      makeWorld(rasterize(obstacles, Eigen::Vector2d::Zero(), 0.05, 200, 200)));
+}
+
+RobotState stateAt(const Trajectory& plan, int i) {
+  const int d = plan.configurationDim();
+  return {plan.time(i), plan.x(i).head(d), plan.x(i).tail(d)};
+}
+
+IncrementalPlannerSettings referenceSettings() {
+  IncrementalPlannerSettings settings;
+  settings.optimizer.num_intervals = 49;
+  settings.optimizer.total_time_s = 10.0;
+  return settings;
+}
+
+TEST(IncrementalPlanner, HeldStatesAreBitIdenticalAfterEveryReplan) {
+  IncrementalGpmp2Planner planner(centralObstacleWorld(),
+                                  RobotModel(RobotType::kPoint, {BodySphere{0.2, {0, 0}}}),
+                                  referenceSettings(), nullptr, Eigen::Vector2d(9, 9));
+  const PlanUpdate first = planner.start({0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()});
+  ASSERT_TRUE(first.plan_usable) << first.note;
+
+  std::vector<std::vector<double>> held;  // what we wrote as executed, per step
+  for (int k = 1; k <= 12; ++k) {
+    RobotState executed = stateAt(planner.trajectory(), k);
+    executed.q[0] += 0.02 * std::sin(k);  // the robot is never exactly on the plan
+    executed.q[1] -= 0.02 * std::cos(k);
+    const PlanUpdate update = planner.update(executed);
+    EXPECT_TRUE(update.replanned);
+    EXPECT_TRUE(update.plan_usable) << update.note;
+    held.push_back({executed.q[0], executed.q[1], executed.q_dot[0], executed.q_dot[1]});
+    for (int i = 1; i <= k; ++i) {
+      ASSERT_EQ(std::memcmp(planner.trajectory().state(i), held[i - 1].data(), 4 * sizeof(double)),
+                0)
+          << "held state " << i << " changed at step " << k;
+    }
+    EXPECT_EQ(std::memcmp(planner.trajectory().state(0), first.plan.front().q.data(),
+                          2 * sizeof(double)),
+              0);
+  }
+  // The goal is held too.
+  const Trajectory& plan = planner.trajectory();
+  EXPECT_EQ(plan.q(plan.numIntervals())[0], 9.0);
+  EXPECT_EQ(plan.q(plan.numIntervals())[1], 9.0);
+}
+
+TEST(IncrementalPlanner, ReplanOfAConvergedPlanWithAnUnchangedGpChangesNothing) {
+  IncrementalGpmp2Planner planner(centralObstacleWorld(),
+                                  RobotModel(RobotType::kPoint, {BodySphere{0.2, {0, 0}}}),
+                                  referenceSettings(), nullptr, Eigen::Vector2d(9, 9));
+  ASSERT_TRUE(planner.start({0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()}).plan_usable);
+  const Trajectory before = planner.trajectory();
+  // Executed exactly as planned: the optimum of the remaining problem is the old plan.
+  ASSERT_TRUE(planner.update(stateAt(before, 1)).plan_usable);
+  const Trajectory& after = planner.trajectory();
+  for (int i = 0; i <= before.numIntervals(); ++i) {
+    for (int j = 0; j < before.stateDim(); ++j) {
+      ASSERT_NEAR(after.state(i)[j], before.state(i)[j], kConvergedTolerance) << i << "," << j;
+    }
+  }
+}
+
+TEST(IncrementalPlanner, ReachesTheGoalCollisionFreeWhenStepped) {
+  const auto world = centralObstacleWorld();
+  const RobotModel robot(RobotType::kPoint, {BodySphere{0.2, {0, 0}}});
+  IncrementalGpmp2Planner planner(world, robot, referenceSettings(), nullptr, Eigen::Vector2d(9, 9));
+  PlanUpdate update = planner.start({0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()});
+  std::vector<Eigen::VectorXd> executed;
+  for (int k = 1; k <= 49; ++k) {
+    const RobotState s = stateAt(planner.trajectory(), k);
+    executed.push_back(s.q);
+    update = planner.update(s);
+    ASSERT_TRUE(update.plan_usable) << "step " << k << ": " << update.note;
+  }
+  EXPECT_NEAR(executed.back()[0], 9.0, 1e-9);
+  // Independent check of what was executed, densely.
+  const CollisionReport report = checkCollisions(*world, robot, densifyPolyline(executed, 0.02));
+  EXPECT_TRUE(report.collision_free);
+}
+
+TEST(IncrementalPlanner, ReplanThatCannotBeCollisionFreeIsRejectedNotReported) {
+  IncrementalGpmp2Planner planner(centralObstacleWorld(),
+                                  RobotModel(RobotType::kPoint, {BodySphere{0.2, {0, 0}}}),
+                                  referenceSettings(), nullptr, Eigen::Vector2d(9, 9));
+  ASSERT_TRUE(planner.start({0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()}).plan_usable);
+  // The robot was pushed into the obstacle: the held state itself collides, so no remaining
+  // plan from it can pass the dense check.
+  RobotState pushed = stateAt(planner.trajectory(), 1);
+  pushed.q = Eigen::Vector2d(5.0, 5.0);
+  const PlanUpdate update = planner.update(pushed);
+  EXPECT_FALSE(update.plan_usable);
+  EXPECT_FALSE(update.note.empty());
+}
+
+TEST(IncrementalPlanner, GpSamplesAddedBetweenReplansReachTheRiskFactor) {
+  // Obstacle-free world; the GP starts with no hazard anywhere near the straight line.
+  const auto world = std::make_shared<const World>(
+      makeWorld(OccupancyGrid(Eigen::Vector2d::Zero(), 0.05, 200, 200)));
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{100.0, 0.8, 0.5});
+  RiskCostParameters risk_parameters;
+  risk_parameters.beta = 0.05;
+  risk_parameters.alpha = 30.0;
+  risk_parameters.gamma = 0.1;
+  auto risk = std::make_shared<const RiskCost>(gp, risk_parameters);
+  gp->addSample(Eigen::Vector2d(1, 1), 0.0);
+
+  IncrementalGpmp2Planner planner(world, RobotModel(RobotType::kPoint, {BodySphere{0.2, {0, 0}}}),
+                                  referenceSettings(), risk, Eigen::Vector2d(9, 9));
+  ASSERT_TRUE(planner.start({0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()}).plan_usable);
+  const Trajectory before = planner.trajectory();
+
+  // The owner learns of a hot spot on the planned line (the GP handle is shared).
+  for (double dx = -0.6; dx <= 0.6 + 1e-9; dx += 0.3) {
+    for (double dy = -0.6; dy <= 0.6 + 1e-9; dy += 0.3) gp->addSample(Eigen::Vector2d(5 + dx, 5 + dy), 80.0);
+  }
+  auto maxRisk = [&](const Trajectory& t) {
+    double worst = 0.0;
+    const Trajectory dense = densify(t, 10);
+    for (int i = 0; i <= dense.numIntervals(); ++i) worst = std::max(worst, risk->risk(dense.q(i)));
+    return worst;
+  };
+  // The risk term is a soft penalty: the optimum sits at the α level set, within a hair.
+  constexpr double kSoftConstraintSlack = 0.02;  // relative to α
+  ASSERT_GT(maxRisk(before), 2.0 * risk_parameters.alpha);
+  ASSERT_TRUE(planner.update(stateAt(before, 1)).plan_usable);
+  EXPECT_LT(maxRisk(planner.trajectory()), (1.0 + kSoftConstraintSlack) * risk_parameters.alpha);
+}
+
+TEST(IncrementalPlanner, RejectsAGoalOfTheWrongDimension) {
+  EXPECT_THROW(IncrementalGpmp2Planner(centralObstacleWorld(),
+                                       RobotModel(RobotType::kCar, {BodySphere{0.2, {0, 0}}}),
+                                       referenceSettings(), nullptr, Eigen::Vector2d(9, 9)),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace riskplan
