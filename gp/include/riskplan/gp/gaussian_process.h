@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace riskplan {
@@ -43,6 +44,11 @@ struct GpFitReport {
   std::string message;
 };
 
+// Storage: the lower Cholesky factor L of K = κ(X, X) + σ_n² I lives in the top-left n×n block
+// of a capacity×capacity matrix whose capacity doubles when full, so addSample costs O(n²)
+// amortised; a = K⁻¹z is kept current by triangular solves (K⁻¹ is never formed for queries).
+// Const methods use only local scratch, so concurrent const calls from several threads are
+// safe; any non-const call needs exclusive access.
 class GaussianProcess {
  public:
   // Throws std::invalid_argument for non-positive or non-finite hyperparameters.
@@ -63,6 +69,11 @@ class GaussianProcess {
   // Posterior at x; gradients only when with_gradient (saves the J(x) products).
   GpPrediction predict(const Eigen::Vector2d& x, bool with_gradient = true) const;
 
+  // predict(x, true) and gradientCovariance(x) in one pass: three vector triangular solves
+  // (L⁻¹k, L⁻¹J) instead of the five the two separate calls take.
+  GpPrediction predictWithGradientCovariance(const Eigen::Vector2d& x,
+                                             Eigen::Matrix2d* gradient_covariance) const;
+
   // Cov[∂g/∂x | D] = (s_f²/ℓ²) I − J(x)ᵀ K⁻¹ J(x).
   Eigen::Matrix2d gradientCovariance(const Eigen::Vector2d& x) const;
 
@@ -70,18 +81,35 @@ class GaussianProcess {
   double logMarginalLikelihood(Eigen::Vector3d* gradient_log_params = nullptr) const;
 
   // Maximises the log marginal likelihood over log-parameters within bounds
-  // (Ceres GradientProblemSolver, L-BFGS), then refactors. Needs ≥ 2 samples.
+  // (Ceres GradientProblemSolver, L-BFGS), then refactors. Needs ≥ 2 samples. Runs from the
+  // current hyperparameters and from a data-scaled start and keeps the better (see the .cpp).
   GpFitReport fitHyperparameters(const GpHyperparameterBounds& bounds = {});
 
   // Incremented on every change (sample, hyperparameters), so caches can tell.
   std::uint64_t revision() const { return revision_; }
 
+  // Total diagonal jitter currently inside the factor (0 unless a near-singular K needed it;
+  // see the .cpp), in hazard units².
+  double addedJitter() const { return added_jitter_; }
+
  private:
-  // (implementation-defined members)
+  // Rebuilds L, w and a from scratch for the current samples and hyperparameters (O(n³)).
+  void refactor();
+  // Makes room for at least `rows` rows and columns in chol_, keeping the current factor.
+  void reserveFactor(Eigen::Index rows);
+  GpPrediction posterior(const Eigen::Vector2d& x, bool with_gradient,
+                         Eigen::Matrix2d* gradient_covariance) const;
+  Eigen::Index size() const { return static_cast<Eigen::Index>(positions_.size()); }
+
   GpHyperparameters hyperparameters_;
   std::vector<Eigen::Vector2d> positions_;
   std::vector<double> values_;
   std::uint64_t revision_ = 0;
+
+  Eigen::MatrixXd chol_;     // top-left n×n: L, lower triangular; capacity = chol_.rows()
+  Eigen::VectorXd forward_;  // head(n): w = L⁻¹z, unchanged by an append except its new entry
+  Eigen::VectorXd weights_;  // a = K⁻¹z = L⁻ᵀw, size n
+  double added_jitter_ = 0.0;
 };
 
 }  // namespace riskplan

@@ -1,0 +1,142 @@
+// GP append and posterior-query timings at n = 100, 500, 2000 samples.
+//   BM_GpAppend:            one addSample() to a GP holding n samples. A paused-timer copy of
+//                           the n-sample GP is restored every max(1, n/64) appends, so the GP
+//                           holds n to n + 1.6 % samples; capacity never grows inside a batch
+//                           (doubling growth is amortised and not in these figures).
+//   BM_GpPredict:           predict(x, with_gradient = true).
+//   BM_GpPredictNoGradient: predict(x, false).
+//   BM_RiskCostExact:       RiskCost::evaluate with the exact gradient (CVaR, β = 0.05).
+//   BM_RiskCostConservative: same with the conservative gradient (needs Cov[∂g/∂x]).
+// Query points lie inside the sampled square with the constraint violated at some of them.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "riskplan/gp/gaussian_process.h"
+#include "riskplan/gp/risk_cost.h"
+
+namespace riskplan {
+namespace {
+
+constexpr double kSide = 10.0;  // samples on [0, 10]² m, ℓ = 1 m
+
+std::shared_ptr<GaussianProcess> buildGp(int n) {
+  std::mt19937_64 rng(1234);
+  std::uniform_real_distribution<double> uniform(0.0, kSide);
+  std::normal_distribution<double> noise(0.0, 0.7);
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{400.0, 1.0, 0.5});
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p(uniform(rng), uniform(rng));
+    const double g = 100.0 * std::exp(-(p - Eigen::Vector2d(5.0, 5.0)).squaredNorm() / 2.0);
+    gp->addSample(p, g + noise(rng));
+  }
+  return gp;
+}
+
+// Built once per size: each benchmark repetition would otherwise rebuild it.
+std::shared_ptr<GaussianProcess> makeGp(int n) {
+  static std::map<int, std::shared_ptr<GaussianProcess>> cache;
+  auto& gp = cache[n];
+  if (gp == nullptr) gp = buildGp(n);
+  return gp;
+}
+
+std::vector<Eigen::Vector2d> queryPoints() {
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> uniform(0.0, kSide);
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < 256; ++i) points.emplace_back(uniform(rng), uniform(rng));
+  return points;
+}
+
+void BM_GpAppend(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int batch = std::max(1, n / 64);
+  const auto base = makeGp(n);
+  const std::vector<Eigen::Vector2d> points = queryPoints();
+  std::size_t next = 0;
+  GaussianProcess gp = *base;
+  int appended = 0;
+  for (auto _ : state) {
+    if (appended == batch) {
+      state.PauseTiming();
+      gp = *base;
+      appended = 0;
+      state.ResumeTiming();
+    }
+    gp.addSample(points[next++ % points.size()], 10.0);
+    ++appended;
+    benchmark::DoNotOptimize(gp.numSamples());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel("n=" + std::to_string(n));
+}
+
+void BM_GpPredict(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto gp = makeGp(n);
+  const std::vector<Eigen::Vector2d> points = queryPoints();
+  std::size_t next = 0;
+  for (auto _ : state) {
+    const GpPrediction prediction = gp->predict(points[next++ % points.size()], true);
+    benchmark::DoNotOptimize(prediction);
+  }
+  state.SetLabel("n=" + std::to_string(n));
+}
+
+void BM_GpPredictNoGradient(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto gp = makeGp(n);
+  const std::vector<Eigen::Vector2d> points = queryPoints();
+  std::size_t next = 0;
+  for (auto _ : state) {
+    const GpPrediction prediction = gp->predict(points[next++ % points.size()], false);
+    benchmark::DoNotOptimize(prediction);
+  }
+  state.SetLabel("n=" + std::to_string(n));
+}
+
+void riskCostBenchmark(benchmark::State& state, RiskGradientForm form) {
+  const int n = static_cast<int>(state.range(0));
+  RiskCostParameters parameters;
+  parameters.gradient_form = form;
+  const RiskCost cost(makeGp(n), parameters);
+  const std::vector<Eigen::Vector2d> points = queryPoints();
+  std::size_t next = 0;
+  for (auto _ : state) {
+    const RiskCostValue value = cost.evaluate(points[next++ % points.size()], true);
+    benchmark::DoNotOptimize(value);
+  }
+  state.SetLabel("n=" + std::to_string(n));
+}
+
+void BM_RiskCostExact(benchmark::State& state) {
+  riskCostBenchmark(state, RiskGradientForm::kExact);
+}
+void BM_RiskCostConservative(benchmark::State& state) {
+  riskCostBenchmark(state, RiskGradientForm::kConservative);
+}
+
+#define RISKPLAN_GP_SIZES(bench)      \
+  BENCHMARK(bench)                    \
+      ->Arg(100)                      \
+      ->Arg(500)                      \
+      ->Arg(2000)                     \
+      ->Unit(benchmark::kMicrosecond) \
+      ->Repetitions(5)                \
+      ->ReportAggregatesOnly(true)
+
+RISKPLAN_GP_SIZES(BM_GpAppend);
+RISKPLAN_GP_SIZES(BM_GpPredict);
+RISKPLAN_GP_SIZES(BM_GpPredictNoGradient);
+RISKPLAN_GP_SIZES(BM_RiskCostExact);
+RISKPLAN_GP_SIZES(BM_RiskCostConservative);
+
+}  // namespace
+}  // namespace riskplan

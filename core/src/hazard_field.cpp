@@ -1,0 +1,94 @@
+#include "riskplan/core/hazard_field.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace riskplan {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+std::string formatDouble(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+
+void validateSource(const HazardSource& source, std::size_t index) {
+  const std::string where = "HazardField: source " + std::to_string(index) + ": ";
+  if (!std::isfinite(source.gain)) {
+    throw std::invalid_argument(where + "gain must be finite, got " + formatDouble(source.gain));
+  }
+  if (!source.centre.allFinite()) {
+    throw std::invalid_argument(where + "centre must be finite");
+  }
+  if (!(source.width_x > 0.0) || !std::isfinite(source.width_x)) {
+    throw std::invalid_argument(where + "width_x must be positive and finite, got " +
+                                formatDouble(source.width_x));
+  }
+  if (!(source.width_y > 0.0) || !std::isfinite(source.width_y)) {
+    throw std::invalid_argument(where + "width_y must be positive and finite, got " +
+                                formatDouble(source.width_y));
+  }
+  if (!(source.phase >= 0.0 && source.phase <= 1.0)) {
+    throw std::invalid_argument(where + "phase must lie in [0, 1], got " +
+                                formatDouble(source.phase));
+  }
+  if (!std::isfinite(source.orbit_radius)) {
+    throw std::invalid_argument(where + "orbit_radius must be finite, got " +
+                                formatDouble(source.orbit_radius));
+  }
+}
+
+}  // namespace
+
+// The peak of g_s sits where both exponents vanish: p = c + r (sin 2πτ, cos 2πτ).
+Eigen::Vector2d HazardSource::peak() const {
+  const double angle = kTwoPi * phase;
+  return centre + orbit_radius * Eigen::Vector2d(std::sin(angle), std::cos(angle));
+}
+
+HazardField::HazardField(std::vector<HazardSource> sources) : sources_(std::move(sources)) {
+  for (std::size_t i = 0; i < sources_.size(); ++i) validateSource(sources_[i], i);
+}
+
+// g_s = k exp(−(dx/w₁)²) exp(−(dy/w₂)²) with (dx, dy) = p − peak, so
+// ∇g_s = g_s · (−2 dx/w₁², −2 dy/w₂²).
+double HazardField::value(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) const {
+  double total = 0.0;
+  if (gradient != nullptr) gradient->setZero();
+  for (const HazardSource& source : sources_) {
+    const Eigen::Vector2d offset = p - source.peak();
+    const double ux = offset.x() / source.width_x;
+    const double uy = offset.y() / source.width_y;
+    const double g = source.gain * std::exp(-(ux * ux + uy * uy));
+    total += g;
+    if (gradient != nullptr) {
+      gradient->x() += -2.0 * g * ux / source.width_x;
+      gradient->y() += -2.0 * g * uy / source.width_y;
+    }
+  }
+  return total;
+}
+
+HazardSensor::HazardSensor(HazardField field, double noise_variance, std::uint64_t seed)
+    : field_(std::move(field)), noise_variance_(noise_variance), rng_(seed) {
+  if (!(noise_variance >= 0.0) || !std::isfinite(noise_variance)) {
+    throw std::invalid_argument("HazardSensor: noise_variance must be finite and >= 0, got " +
+                                formatDouble(noise_variance));
+  }
+}
+
+double HazardSensor::measure(const Eigen::Vector2d& p) {
+  if (!p.allFinite()) {
+    throw std::invalid_argument("HazardSensor::measure: position must be finite, got (" +
+                                formatDouble(p.x()) + ", " + formatDouble(p.y()) + ")");
+  }
+  return field_.value(p) + std::sqrt(noise_variance_) * unit_normal_(rng_);
+}
+
+}  // namespace riskplan

@@ -1,0 +1,208 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "riskplan/core/hazard_field.h"
+#include "riskplan/gp/risk_cost.h"
+
+namespace riskplan {
+namespace {
+
+constexpr double kStep = 1e-6;               // central-difference step, m
+constexpr double kGradientTolerance = 1e-5;  // relative to max(1, |∇f|)
+constexpr double kFormulaTolerance = 1e-12;  // relative, same formula computed twice
+
+// A GP fitted (fixed hyperparameters) to 80 noisy readings of one hazard source on [−3, 3]².
+std::shared_ptr<GaussianProcess> makeGp() {
+  HazardSource source;
+  source.centre = Eigen::Vector2d(0.0, -1.5);  // τ = 0: peak at (0, 0)
+  HazardSensor sensor(HazardField({source}), 0.5, 3);
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{400.0, 1.0, 0.5});
+  for (int i = 0; i < 9; ++i) {
+    for (int j = 0; j < 9; ++j) {
+      if (i == 8 && j == 8) continue;
+      const Eigen::Vector2d p(-3.0 + 0.75 * i, -3.0 + 0.75 * j);
+      gp->addSample(p, sensor.measure(p));
+    }
+  }
+  return gp;
+}
+
+RiskCostParameters makeParameters(RiskMetricKind kind, RiskGradientForm form) {
+  RiskCostParameters parameters;
+  parameters.metric = kind;
+  parameters.beta = 0.05;
+  parameters.alpha = 30.0;
+  parameters.gamma = 0.1;
+  parameters.gradient_form = form;
+  return parameters;
+}
+
+Eigen::Vector2d centralDifference(const RiskCost& cost, const Eigen::Vector2d& x) {
+  Eigen::Vector2d gradient;
+  for (int j = 0; j < 2; ++j) {
+    Eigen::Vector2d step = Eigen::Vector2d::Zero();
+    step(j) = kStep;
+    gradient(j) =
+        (cost.evaluate(x + step, false).cost - cost.evaluate(x - step, false).cost) / (2.0 * kStep);
+  }
+  return gradient;
+}
+
+const std::vector<RiskMetricKind> kKinds = {RiskMetricKind::kExpectation,
+                                            RiskMetricKind::kValueAtRisk,
+                                            RiskMetricKind::kConditionalValueAtRisk};
+
+TEST(RiskCost, ValueFollowsTheDefinition) {
+  const auto gp = makeGp();
+  for (const RiskMetricKind kind : kKinds) {
+    const RiskCost cost(gp, makeParameters(kind, RiskGradientForm::kExact));
+    for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.5, -0.4),
+                                     Eigen::Vector2d(2.5, 2.5), Eigen::Vector2d(10.0, 0.0)}) {
+      // predict(x, false) and predict(x, true) take different solve paths: equal to round-off.
+      const GpPrediction prediction = gp->predict(x, false);
+      const double risk = cost.metric().value(prediction.mean, prediction.stddev);
+      const double phi = 30.0 - risk;
+      const RiskCostValue value = cost.evaluate(x);
+      EXPECT_NEAR(value.risk, risk, kFormulaTolerance * std::max(1.0, std::abs(risk)));
+      EXPECT_DOUBLE_EQ(cost.risk(x), risk);
+      EXPECT_NEAR(value.phi, phi, kFormulaTolerance * std::max(1.0, std::abs(risk)));
+      const double f = std::max(std::exp(-0.1 * phi), 1.0);
+      EXPECT_NEAR(value.cost, f, kFormulaTolerance * f);
+      EXPECT_GE(value.cost, 1.0);
+    }
+  }
+}
+
+TEST(RiskCost, ExactGradientMatchesCentralDifferences) {
+  const auto gp = makeGp();
+  // A grid over and beyond the data: violated near the peak (on and between samples),
+  // satisfied further out and far from the data. Points within 0.5 hazard units of the kink
+  // φ = 0 are skipped (a central difference straddling it is meaningless).
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < 9; ++i) {
+    for (int j = 0; j < 9; ++j) points.emplace_back(-2.9 + 0.71 * i, -3.1 + 0.73 * j);
+  }
+  points.emplace_back(12.0, 3.0);
+  for (const RiskMetricKind kind : kKinds) {
+    const RiskCost cost(gp, makeParameters(kind, RiskGradientForm::kExact));
+    int violated = 0;
+    int satisfied = 0;
+    for (const Eigen::Vector2d& x : points) {
+      const RiskCostValue value = cost.evaluate(x);
+      if (std::abs(value.phi) < 0.5) continue;
+      const Eigen::Vector2d numeric = centralDifference(cost, x);
+      const double scale = std::max(1.0, numeric.norm());
+      EXPECT_NEAR(value.gradient.x(), numeric.x(), kGradientTolerance * scale)
+          << toString(kind) << " " << x.transpose();
+      EXPECT_NEAR(value.gradient.y(), numeric.y(), kGradientTolerance * scale)
+          << toString(kind) << " " << x.transpose();
+      if (value.phi < 0.0) {
+        ++violated;
+        EXPECT_GT(value.cost, 1.0);
+        EXPECT_GT(value.gradient.norm(), 0.0);
+      } else {
+        ++satisfied;
+        EXPECT_EQ(value.cost, 1.0);
+        EXPECT_EQ(value.gradient, Eigen::Vector2d::Zero());
+      }
+    }
+    EXPECT_GE(violated, 5) << toString(kind);
+    EXPECT_GE(satisfied, 20) << toString(kind);
+  }
+}
+
+TEST(RiskCost, ConservativeGradientMatchesItsFormula) {
+  const auto gp = makeGp();
+  for (const RiskMetricKind kind : kKinds) {
+    const RiskCost cost(gp, makeParameters(kind, RiskGradientForm::kConservative));
+    const RiskCost exact(gp, makeParameters(kind, RiskGradientForm::kExact));
+    for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.1, 0.2), Eigen::Vector2d(-0.4, 0.3),
+                                     Eigen::Vector2d(0.8, 0.6), Eigen::Vector2d(4.0, -4.0)}) {
+      const GpPrediction prediction = gp->predict(x);
+      const Eigen::Matrix2d covariance = gp->gradientCovariance(x);
+      const double c = cost.metric().coefficient();
+      const double r = prediction.mean + c * prediction.stddev;
+      const double f = std::max(std::exp(0.1 * (r - 30.0)), 1.0);
+      Eigen::Vector2d expected = Eigen::Vector2d::Zero();
+      if (r > 30.0) {
+        for (int j = 0; j < 2; ++j) {
+          expected(j) = 0.1 * f * (prediction.d_mean(j) + c * std::sqrt(covariance(j, j)));
+        }
+      }
+      const RiskCostValue value = cost.evaluate(x);
+      EXPECT_NEAR((value.gradient - expected).norm(), 0.0,
+                  kFormulaTolerance * std::max(1.0, expected.norm()))
+          << toString(kind) << " " << x.transpose();
+      EXPECT_DOUBLE_EQ(value.cost, f);
+      EXPECT_DOUBLE_EQ(value.cost, exact.evaluate(x).cost);  // only the gradient differs
+    }
+  }
+  // For the expectation c_β = 0, so both forms coincide.
+  const RiskCost conservative(
+      gp, makeParameters(RiskMetricKind::kExpectation, RiskGradientForm::kConservative));
+  const RiskCost exact(gp, makeParameters(RiskMetricKind::kExpectation, RiskGradientForm::kExact));
+  const Eigen::Vector2d x(0.1, 0.2);
+  EXPECT_NEAR((conservative.evaluate(x).gradient - exact.evaluate(x).gradient).norm(), 0.0, 1e-9);
+  // For CVaR they differ (the conservative form is not the gradient of f).
+  const RiskCost cvar_conservative(
+      gp, makeParameters(RiskMetricKind::kConditionalValueAtRisk, RiskGradientForm::kConservative));
+  const RiskCost cvar_exact(
+      gp, makeParameters(RiskMetricKind::kConditionalValueAtRisk, RiskGradientForm::kExact));
+  EXPECT_GT((cvar_conservative.evaluate(x).gradient - cvar_exact.evaluate(x).gradient).norm(),
+            1e-3);
+}
+
+TEST(RiskCost, ExponentIsClampedSoTheCostStaysFinite) {
+  const auto gp = makeGp();
+  RiskCostParameters parameters =
+      makeParameters(RiskMetricKind::kConditionalValueAtRisk, RiskGradientForm::kExact);
+  parameters.alpha = -1e4;  // γ(r − α) ≈ 1000 ≫ 50
+  const RiskCost cost(gp, parameters);
+  const RiskCostValue value = cost.evaluate({0.0, 0.0});
+  EXPECT_TRUE(std::isfinite(value.cost));
+  EXPECT_DOUBLE_EQ(value.cost, std::exp(50.0));
+  EXPECT_EQ(value.gradient, Eigen::Vector2d::Zero());
+}
+
+TEST(RiskCost, SeesTheGpsCurrentSamples) {
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{400.0, 1.0, 0.5});
+  const RiskCost cost(gp, makeParameters(RiskMetricKind::kExpectation, RiskGradientForm::kExact));
+  EXPECT_EQ(cost.evaluate({0.0, 0.0}).cost, 1.0);  // prior mean 0 < α
+  gp->addSample({0.0, 0.0}, 90.0);
+  EXPECT_GT(cost.evaluate({0.0, 0.0}).cost, 1.0);
+  EXPECT_EQ(cost.gpHandle(), gp);
+  EXPECT_EQ(&cost.gp(), gp.get());
+}
+
+TEST(RiskCost, RejectsInvalidParameters) {
+  const auto gp = makeGp();
+  const RiskCostParameters good =
+      makeParameters(RiskMetricKind::kConditionalValueAtRisk, RiskGradientForm::kExact);
+  EXPECT_THROW(RiskCost(nullptr, good), std::invalid_argument);
+  for (const double beta : {0.0, 1.0, -0.1, std::numeric_limits<double>::quiet_NaN()}) {
+    RiskCostParameters p = good;
+    p.beta = beta;
+    EXPECT_THROW(RiskCost(gp, p), std::invalid_argument) << beta;
+  }
+  for (const double gamma : {0.0, -0.1, std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::quiet_NaN()}) {
+    RiskCostParameters p = good;
+    p.gamma = gamma;
+    EXPECT_THROW(RiskCost(gp, p), std::invalid_argument) << gamma;
+  }
+  for (const double alpha :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    RiskCostParameters p = good;
+    p.alpha = alpha;
+    EXPECT_THROW(RiskCost(gp, p), std::invalid_argument) << alpha;
+  }
+  EXPECT_NO_THROW(RiskCost(gp, good));
+}
+
+}  // namespace
+}  // namespace riskplan
