@@ -117,7 +117,7 @@ TEST(ScenarioGood, MinimalFixtureTakesTheDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(s.planner.igpmp2.nonholonomic_sigma, 1e-3);
   EXPECT_DOUBLE_EQ(s.planner.igpmp2.velocity_sigma, 0.1);
   EXPECT_EQ(s.planner.igpmp2.max_iterations, 100);
-  EXPECT_EQ(s.planner.igpmp2.linear_solver, ceres::DENSE_QR);
+  EXPECT_EQ(s.planner.igpmp2.linear_solver, ceres::SPARSE_NORMAL_CHOLESKY);
   EXPECT_DOUBLE_EQ(s.planner.bitstar.budget_s, 3.0);
   EXPECT_EQ(s.planner.bitstar.max_iterations, 0);
   EXPECT_DOUBLE_EQ(s.planner.bitstar.edge_resolution, 0.05);
@@ -210,7 +210,7 @@ TEST(ScenarioGood, FullFixtureReadsEveryKey) {
   EXPECT_DOUBLE_EQ(g.nonholonomic_sigma, 0.002);
   EXPECT_DOUBLE_EQ(g.velocity_sigma, 0.3);
   EXPECT_EQ(g.max_iterations, 40);
-  EXPECT_EQ(g.linear_solver, ceres::SPARSE_NORMAL_CHOLESKY);
+  EXPECT_EQ(g.linear_solver, ceres::DENSE_QR);
   const BitStarSettings& t = s.planner.bitstar;
   EXPECT_DOUBLE_EQ(t.budget_s, 1.5);
   EXPECT_EQ(t.max_iterations, 500);

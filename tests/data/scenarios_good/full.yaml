@@ -50,7 +50,7 @@ planner:
     nonholonomic_sigma: 0.002
     velocity_sigma: 0.3
     max_iterations: 40
-    linear_solver: sparse_normal_cholesky
+    linear_solver: dense_qr
   bitstar:
     budget_s: 1.5
     max_iterations: 500

@@ -109,7 +109,9 @@ struct Igpmp2Settings {
   double nonholonomic_sigma = 1e-3;  // σ_nh (car)
   double velocity_sigma = 0.1;       // m/s, σ of the speed-limit hinge (robot.max_speed set)
   int max_iterations = 100;          // Ceres iterations per (re)plan
-  ceres::LinearSolverType linear_solver = ceres::DENSE_QR;  // or SPARSE_NORMAL_CHOLESKY
+  // SPARSE_NORMAL_CHOLESKY (SuiteSparse) by default: the benchmark in bench/bench_batch_planner
+  // measures it faster than DENSE_QR on 50-state trajectories.
+  ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;  // or DENSE_QR
 };
 
 // `planner.bitstar:`
