@@ -20,6 +20,10 @@ if(RISKPLAN_SANITIZE)
   # -fno-sanitize-recover makes every UBSan report fatal, so CI fails on any report.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # ASan makes Eigen assume malloc is not 16-byte aligned and pad its allocations, while the
+  # prebuilt libceres does not: an Eigen object allocated in Ceres and freed here would then be
+  # freed at the wrong address. glibc's malloc is aligned, so tell Eigen so.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
