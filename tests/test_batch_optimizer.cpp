@@ -368,3 +368,25 @@ TEST_F(RiskPlanTest, RiskFactorMovesThePathOutOfTheHighCvarRegion) {
 
 }  // namespace
 }  // namespace riskplan
+
+namespace riskplan {
+namespace {
+
+// A diverged solve can put states kilometres away or make them NaN; the dense check must
+// reject such a plan at once instead of densifying it into billions of points.
+TEST(PlanReport, PlanLeavingTheWorldFailsTheCheckWithoutDensifying) {
+  const auto world = referenceWorld();
+  Trajectory wild = straightLineTrajectory(vec({1, 1}), vec({9, 9}), 49, 10.0);
+  wild.setState(20, vec({1e7, -1e7, 0, 0}));
+  const PlanReport report = evaluatePlan(*world, pointRobot(), wild);
+  EXPECT_TRUE(report.evaluated);
+  EXPECT_FALSE(report.collision_free);
+  EXPECT_FALSE(report.inside_bounds);
+  EXPECT_LT(report.num_dense_points, 10000);
+
+  wild.setState(20, vec({std::nan(""), 5, 0, 0}));
+  EXPECT_FALSE(evaluatePlan(*world, pointRobot(), wild).collision_free);
+}
+
+}  // namespace
+}  // namespace riskplan

@@ -157,16 +157,45 @@ TEST(RiskCost, ConservativeGradientMatchesItsFormula) {
             1e-3);
 }
 
-TEST(RiskCost, ExponentIsClampedSoTheCostStaysFinite) {
+TEST(RiskCost, FarBeyondAlphaTheCostGrowsLinearlyAndStaysFinite) {
+  constexpr double kLinearFrom = 10.0;  // the exponent where the tangent takes over
   const auto gp = makeGp();
   RiskCostParameters parameters =
       makeParameters(RiskMetricKind::kConditionalValueAtRisk, RiskGradientForm::kExact);
-  parameters.alpha = -1e4;  // γ(r − α) ≈ 1000 ≫ 50
+  parameters.alpha = -1e4;  // γ(r − α) ≈ 1000 ≫ 10
   const RiskCost cost(gp, parameters);
-  const RiskCostValue value = cost.evaluate({0.0, 0.0});
+  const Eigen::Vector2d x(0.3, -0.2);
+  const RiskCostValue value = cost.evaluate(x);
+  const double u = parameters.gamma * (value.risk - parameters.alpha);
+  ASSERT_GT(u, kLinearFrom);
   EXPECT_TRUE(std::isfinite(value.cost));
-  EXPECT_DOUBLE_EQ(value.cost, std::exp(50.0));
-  EXPECT_EQ(value.gradient, Eigen::Vector2d::Zero());
+  EXPECT_NEAR(value.cost, std::exp(kLinearFrom) * (1.0 + u - kLinearFrom), 1e-9 * value.cost);
+  // The gradient does not vanish there, and it is still the derivative of the value.
+  EXPECT_GT(value.gradient.norm(), 0.0);
+  constexpr double kStep = 1e-6;
+  for (int j = 0; j < 2; ++j) {
+    Eigen::Vector2d e = Eigen::Vector2d::Zero();
+    e(j) = kStep;
+    const double numeric = (cost.evaluate(x + e).cost - cost.evaluate(x - e).cost) / (2 * kStep);
+    EXPECT_NEAR(value.gradient(j), numeric, 1e-5 * std::abs(numeric) + 1e-6);
+  }
+}
+
+TEST(RiskCost, ValueAndSlopeAreContinuousWhereTheTangentTakesOver) {
+  const auto gp = makeGp();
+  RiskCostParameters parameters =
+      makeParameters(RiskMetricKind::kConditionalValueAtRisk, RiskGradientForm::kExact);
+  const Eigen::Vector2d x(0.3, -0.2);
+  const double risk = RiskCost(gp, parameters).risk(x);
+  // Place α so that u = γ(r − α) is just below and just above the switch.
+  auto at = [&](double u) {
+    RiskCostParameters p = parameters;
+    p.alpha = risk - u / p.gamma;
+    return RiskCost(gp, p).evaluate(x);
+  };
+  const RiskCostValue below = at(10.0 - 1e-9), above = at(10.0 + 1e-9);
+  EXPECT_NEAR(below.cost, above.cost, 1e-7 * below.cost);  // u differs by 2e-9
+  EXPECT_NEAR((below.gradient - above.gradient).norm(), 0.0, 1e-6 * below.gradient.norm());
 }
 
 TEST(RiskCost, SeesTheGpsCurrentSamples) {

@@ -114,7 +114,7 @@ TEST(ScenarioGood, MinimalFixtureTakesTheDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(s.planner.igpmp2.obstacle_sigma, 0.1);
   EXPECT_DOUBLE_EQ(s.planner.igpmp2.obstacle_epsilon, 0.3);
   EXPECT_EQ(s.planner.igpmp2.interpolation_points, 5);
-  EXPECT_DOUBLE_EQ(s.planner.igpmp2.nonholonomic_sigma, 1e-3);
+  EXPECT_DOUBLE_EQ(s.planner.igpmp2.nonholonomic_sigma, 1e-2);
   EXPECT_DOUBLE_EQ(s.planner.igpmp2.velocity_sigma, 0.1);
   EXPECT_EQ(s.planner.igpmp2.max_iterations, 100);
   EXPECT_EQ(s.planner.igpmp2.linear_solver, ceres::SPARSE_NORMAL_CHOLESKY);

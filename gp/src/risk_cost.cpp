@@ -9,11 +9,13 @@
 namespace riskplan {
 namespace {
 
-// f = exp(γ(r − α)) for r > α. The exponent is clamped at kMaxExponent so f stays finite
-// (e^50 ≈ 5e21; with γ = 0.1 that is r − α = 500 hazard units, far beyond any physical hazard).
-// Where the clamp is active f is constant, and the gradient reported is its true derivative,
-// zero, so value and gradient stay consistent for the optimiser's derivative checks.
-constexpr double kMaxExponent = 50.0;
+// f = exp(u), u = γ(r − α) > 0. Beyond u = kLinearFrom the exponential is continued by its
+// tangent, f = e^c (1 + u − c): value and slope are continuous, f stays finite and increasing
+// for any finite risk, and the gradient never vanishes deep inside a hazard (a hard clamp would
+// leave a plan stuck there with no direction out). e^10 ≈ 2.2e4; with the paper's γ = 0.1 the
+// switch is at r − α = 100 hazard units, so ordinary use sees the pure exponential. Without it,
+// γ = 0.5 and r − α = 60 give f ≈ 1e13 and residuals that wreck the optimiser's conditioning.
+constexpr double kLinearFrom = 10.0;
 
 std::string formatDouble(double value) {
   std::ostringstream out;
@@ -42,7 +44,8 @@ RiskCost::RiskCost(std::shared_ptr<const GaussianProcess> gp, RiskCostParameters
   }
 }
 
-// φ = α − r, r = μ + c_β σ, f = max(exp(−γφ), 1). Where φ < 0 (and below the clamp):
+// φ = α − r, r = μ + c_β σ, f = max(exp(−γφ), 1). Where φ < 0 (on the exponential part; on
+// the tangent part f is replaced by the constant e^c in these formulas):
 //   exact:        ∇f = γ f (∇μ + c_β ∇σ)
 //   conservative: (∇f)_j = γ f (∂μ/∂x_j + c_β sqrt(Cov[∂g/∂x]_jj))   (REFERENCE.md §8)
 // and ∇f = 0 where φ ≥ 0 (f ≡ 1 there; at φ = 0 the one-sided zero is taken).
@@ -58,11 +61,10 @@ RiskCostValue RiskCost::evaluate(const Eigen::Vector2d& x, bool with_gradient) c
   out.phi = parameters_.alpha - out.risk;
   const double exponent = -parameters_.gamma * out.phi;
   if (!(exponent > 0.0)) return out;  // cost 1, gradient 0
-  if (exponent >= kMaxExponent) {
-    out.cost = std::exp(kMaxExponent);
-    return out;
-  }
-  out.cost = std::exp(exponent);
+  const bool linear = exponent > kLinearFrom;
+  // df/du: f itself on the exponential part, the constant e^c on the tangent.
+  const double d_cost_d_exponent = std::exp(linear ? kLinearFrom : exponent);
+  out.cost = linear ? d_cost_d_exponent * (1.0 + exponent - kLinearFrom) : d_cost_d_exponent;
   if (!with_gradient) return out;
 
   const double c = metric_.coefficient();
@@ -74,7 +76,7 @@ RiskCostValue RiskCost::evaluate(const Eigen::Vector2d& x, bool with_gradient) c
   } else {
     d_risk = prediction.d_mean + c * prediction.d_stddev;
   }
-  out.gradient = parameters_.gamma * out.cost * d_risk;
+  out.gradient = parameters_.gamma * d_cost_d_exponent * d_risk;
   return out;
 }
 

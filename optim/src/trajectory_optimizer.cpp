@@ -229,6 +229,21 @@ void denseCheck(const CollisionChecker& checker, const World& world, const Robot
   constexpr int kProbeSteps = 16;
   constexpr double kProbeMargin = 1.1;
   const Trajectory probe = densify(trajectory, kProbeSteps - 1);
+  // A plan that leaves the world (or is not finite, e.g. a diverged solve) fails the check
+  // outright: the dense check would count it as a collision anyway, and densifying a plan that
+  // jumps by kilometres at max_step_m would exhaust memory.
+  for (int k = 0; k < probe.numStates(); ++k) {
+    const Eigen::Vector2d p = probe.q(k).head<2>();
+    if (!p.allFinite() || !world.bounds.contains(p)) {
+      report.evaluated = true;
+      report.collision_free = false;
+      report.inside_bounds = false;
+      report.min_clearance_m = -kMaxReportedClearance;  // "no clearance at all"
+      report.first_collision_time_s = time_offset_s + probe.time(k);
+      report.num_dense_points = probe.numStates();
+      return;
+    }
+  }
   double max_interval_travel = 0.0;
   for (int i = 0; i < trajectory.numIntervals(); ++i) {
     double travel = 0.0;

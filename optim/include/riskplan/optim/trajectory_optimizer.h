@@ -91,7 +91,7 @@ struct PlanReport {
   bool evaluated = false;
   bool collision_free = false;
   bool inside_bounds = false;
-  double min_clearance_m = 0.0;        // capped at kMaxReportedClearance
+  double min_clearance_m = 0.0;  // capped at ±kMaxReportedClearance (−cap: the plan leaves the world)
   double first_collision_time_s = -1;  // absolute trajectory time, −1 when collision-free
   double path_length_m = 0.0;          // planar, along the dense path
   int num_dense_points = 0;
