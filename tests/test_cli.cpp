@@ -1,0 +1,147 @@
+// The riskplan command line as a user meets it: every malformed scenario gives one clear
+// message naming file, line and key, and exit status 2; outputs are never overwritten without
+// --force; two replays with the same seed write identical metrics.json.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+CliRun run(const std::string& arguments) {
+  const std::string command = std::string(RISKPLAN_CLI) + " " + arguments + " 2>&1";
+  CliRun result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer;
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) result.output += buffer.data();
+  const int raw = pclose(pipe);
+  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return result;
+}
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path freshDirectory(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("riskplan_cli_test_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+const fs::path kSource(RISKPLAN_SOURCE_DIR);
+const std::string kScenario = (kSource / "data" / "scenarios" / "source_on_line.yaml").string();
+
+TEST(Cli, EveryMalformedScenarioGivesOneLineNamingFileLineAndKeyAndStatus2) {
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(kSource / "tests" / "data" / "scenarios_bad")) {
+    if (entry.path().extension() != ".yaml") continue;
+    // First line of each corpus file: "# expect: <line> <key|-> <fragment…>".
+    std::ifstream in(entry.path());
+    std::string header;
+    std::getline(in, header);
+    std::istringstream fields(header.substr(header.find(':') + 1));
+    std::string line, key;
+    fields >> line >> key;
+    SCOPED_TRACE(entry.path().filename().string());
+    const CliRun validate = run("validate '" + entry.path().string() + "'");
+    EXPECT_EQ(validate.status, 2) << validate.output;
+    EXPECT_EQ(std::count(validate.output.begin(), validate.output.end(), '\n'), 1) << validate.output;
+    EXPECT_NE(validate.output.find(entry.path().filename().string()), std::string::npos);
+    if (line != "-") {
+      EXPECT_NE(validate.output.find(":" + line + ":"), std::string::npos) << validate.output;
+    }
+    if (key != "-") {
+      EXPECT_NE(validate.output.find(key), std::string::npos) << validate.output;
+    }
+
+    const fs::path out = freshDirectory("bad");
+    const CliRun replay = run("replay '" + entry.path().string() + "' --out '" + out.string() + "' --no-plots");
+    EXPECT_EQ(replay.status, 2) << replay.output;
+    EXPECT_EQ(replay.output, validate.output);
+    EXPECT_FALSE(fs::exists(out)) << "nothing is written for a bad scenario";
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
+TEST(Cli, ValidateAcceptsEveryShippedScenario) {
+  for (const auto& entry : fs::directory_iterator(kSource / "data" / "scenarios")) {
+    const CliRun r = run("validate '" + entry.path().string() + "'");
+    EXPECT_EQ(r.status, 0) << entry.path() << ": " << r.output;
+  }
+}
+
+TEST(Cli, UsageErrorsExitWith2) {
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("replay").status, 2);
+  EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_EQ(run("replay '" + kScenario + "'").status, 2) << "--out is required";
+  EXPECT_EQ(run("--version").status, 0);
+}
+
+TEST(Cli, ExistingOutputIsNotOverwrittenWithoutForce) {
+  const fs::path out = freshDirectory("force");
+  fs::create_directories(out);
+  std::ofstream(out / "metrics.json") << "user data\n";
+  std::ofstream(out / "notes.txt") << "keep me\n";
+
+  const CliRun refused = run("replay '" + kScenario + "' --out '" + out.string() + "' --quiet --no-plots");
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.output.find("--force"), std::string::npos) << refused.output;
+  EXPECT_EQ(readFile(out / "metrics.json"), "user data\n");
+
+  const CliRun forced =
+      run("replay '" + kScenario + "' --out '" + out.string() + "' --quiet --no-plots --force");
+  EXPECT_EQ(forced.status, 0) << forced.output;
+  EXPECT_NE(readFile(out / "metrics.json"), "user data\n");
+  EXPECT_EQ(readFile(out / "notes.txt"), "keep me\n") << "--force touches only riskplan's files";
+  fs::remove_all(out);
+}
+
+TEST(Cli, TwoReplaysWithTheSameSeedWriteIdenticalMetrics) {
+  const fs::path a = freshDirectory("seed_a"), b = freshDirectory("seed_b");
+  ASSERT_EQ(run("replay '" + kScenario + "' --out '" + a.string() + "' --quiet --no-plots").status, 0);
+  ASSERT_EQ(run("replay '" + kScenario + "' --out '" + b.string() + "' --quiet --no-plots").status, 0);
+  EXPECT_EQ(readFile(a / "metrics.json"), readFile(b / "metrics.json"));
+  EXPECT_EQ(readFile(a / "executed.csv"), readFile(b / "executed.csv"));
+  EXPECT_EQ(readFile(a / "samples.csv"), readFile(b / "samples.csv"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(Cli, ReplayWritesTheRunDirectoryAndProgress) {
+  const fs::path out = freshDirectory("full");
+  const CliRun r = run("replay '" + kScenario + "' --out '" + out.string() + "' --no-plots");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("step  10/50"), std::string::npos) << "progress lines";
+  for (const char* file : {"metrics.json", "timing.json", "run.json", "executed.csv", "samples.csv",
+                           "steps.csv", "triggers.csv", "fields/grid.json", "fields/true_hazard.csv",
+                           "fields/sdf.csv", "fields/belief_step_0000.csv", "plans/plan_step_0000.csv",
+                           "plans/plan_step_0049.csv"}) {
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  }
+  const CliRun quiet = run("replay '" + kScenario + "' --out '" + out.string() + "' --no-plots --quiet --force");
+  EXPECT_EQ(quiet.status, 0);
+  EXPECT_EQ(quiet.output, "") << "--quiet silences progress";
+  fs::remove_all(out);
+}
+
+}  // namespace

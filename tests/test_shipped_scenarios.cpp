@@ -1,0 +1,108 @@
+// Every shipped scenario, end to end, judged by the truth (true hazard and the occupancy grid
+// along the executed path, not the planner's opinion):
+//  - risk-aware: goal reached, no collision, max true hazard ≤ the scenario's stated bound;
+//  - the same scenario with the risk factor off is exposed above α (it is built to be);
+//  - metrics match the committed baseline data/expected/<name>.metrics.json within tolerance;
+//  - the same scenario and seed give byte-identical metrics.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "riskplan/core/scenario.h"
+#include "riskplan/sim/run_output.h"
+#include "riskplan/sim/scenario_runner.h"
+
+namespace riskplan {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Regression tolerances: a change that degrades planning beyond these fails.
+constexpr double kHazardAbsTolerance = 1.0;       // hazard units
+constexpr double kHazardRelTolerance = 0.05;      // of the baseline
+constexpr double kLengthRelTolerance = 0.03;      // path length
+constexpr double kIntegralRelTolerance = 0.10;    // ∫ g ds
+constexpr double kIntegralAbsTolerance = 2.0;     // hazard units · m
+
+std::vector<std::string> shippedScenarios() {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(fs::path(RISKPLAN_SOURCE_DIR) / "data" / "scenarios")) {
+    if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Scenario load(const std::string& name) {
+  const std::string path =
+      (fs::path(RISKPLAN_SOURCE_DIR) / "data" / "scenarios" / (name + ".yaml")).string();
+  Scenario scenario = loadScenario(path);
+  validateScenario(scenario, buildWorld(scenario));
+  return scenario;
+}
+
+std::string describe(const EpisodeMetrics& m) { return metricsToJson(m, -1); }
+
+class ShippedScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedScenario, RiskAwareRunIsSafeAndMatchesTheBaseline) {
+  const Scenario scenario = load(GetParam());
+  const EpisodeMetrics m = runScenario(scenario).metrics;
+  SCOPED_TRACE(describe(m));
+  EXPECT_TRUE(m.goal_reached);
+  EXPECT_TRUE(m.collision_free);
+  EXPECT_LE(m.max_true_hazard, scenario.expect.max_hazard);
+
+  std::ifstream in(fs::path(RISKPLAN_SOURCE_DIR) / "data" / "expected" / (GetParam() + ".metrics.json"));
+  ASSERT_TRUE(in) << "no baseline; run scripts/update_expected_metrics.sh";
+  const nlohmann::json expected = nlohmann::json::parse(in);
+  EXPECT_EQ(m.goal_reached, expected.at("goal_reached").get<bool>());
+  EXPECT_EQ(m.collision_free, expected.at("collision_free").get<bool>());
+  const double hazard = expected.at("max_true_hazard").get<double>();
+  EXPECT_NEAR(m.max_true_hazard, hazard, std::max(kHazardAbsTolerance, kHazardRelTolerance * hazard));
+  const double length = expected.at("path_length_m").get<double>();
+  EXPECT_NEAR(m.path_length_m, length, kLengthRelTolerance * length);
+  const double integral = expected.at("integrated_true_hazard").get<double>();
+  EXPECT_NEAR(m.integrated_true_hazard, integral,
+              std::max(kIntegralAbsTolerance, kIntegralRelTolerance * integral));
+}
+
+TEST_P(ShippedScenario, WithoutTheRiskFactorItIsExposedAboveAlpha) {
+  const Scenario scenario = load(GetParam());
+  if (!scenario.expect.risk_matters) GTEST_SKIP() << "scenario not built for this";
+  ScenarioOverrides risk_off;
+  risk_off.risk_enabled = false;
+  const EpisodeMetrics m = runScenario(scenario, risk_off).metrics;
+  SCOPED_TRACE(describe(m));
+  EXPECT_TRUE(m.goal_reached);
+  EXPECT_GT(m.max_true_hazard, scenario.risk.cost.alpha);
+  EXPECT_GT(m.length_above_alpha_m, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Data, ShippedScenario, ::testing::ValuesIn(shippedScenarios()),
+                         [](const auto& info) { return info.param; });
+
+TEST(ShippedScenarios, AtLeastThePapersExperimentsAndTwoOfOurOwnAreShipped) {
+  const std::vector<std::string> names = shippedScenarios();
+  for (const char* required : {"experiment1_bitstar", "experiment2_car", "source_on_line", "corridor"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), required), names.end()) << required;
+  }
+  EXPECT_FALSE(load("corridor").map.map_server.empty()) << "the corridor is a map_server map";
+}
+
+TEST(ShippedScenarios, SameScenarioAndSeedGiveIdenticalMetrics) {
+  for (const char* name : {"source_on_line", "experiment2_car"}) {
+    const Scenario scenario = load(name);
+    EXPECT_EQ(metricsToJson(runScenario(scenario).metrics),
+              metricsToJson(runScenario(scenario).metrics))
+        << name;
+  }
+}
+
+}  // namespace
+}  // namespace riskplan
