@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <stdlib.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -40,10 +42,13 @@ std::string readFile(const fs::path& path) {
   return s.str();
 }
 
+// A path no other process uses (ctest runs tests in parallel, and other checkouts may run the
+// same suite at the same time), which does not exist yet.
 fs::path freshDirectory(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("riskplan_cli_test_" + name);
-  fs::remove_all(dir);
-  return dir;
+  std::string pattern = (fs::temp_directory_path() / ("riskplan_cli_" + name + "_XXXXXX")).string();
+  if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + pattern);
+  fs::remove_all(pattern);
+  return pattern;
 }
 
 const fs::path kSource(RISKPLAN_SOURCE_DIR);

@@ -2,6 +2,7 @@
 // file of the malformed corpus fails with the line and key its first line announces.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -48,7 +49,8 @@ Scenario loadBuildValidate(const std::string& path) {
 class TempDir {
  public:
   explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("riskplan_test_scenario_" + name)) {
+      : path_(fs::temp_directory_path() / ("riskplan_test_scenario_" + name + "_" +
+                                            std::to_string(static_cast<long>(::getpid())))) {
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
