@@ -31,7 +31,9 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ompl REQUIRED)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/riskplanOmplTarget.cmake)  # riskplan::ompl
 find_path(STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
+include(GNUInstallDirs)
 
 # One library. Each module keeps its public headers in <module>/include/riskplan/<module>/
 # and its sources in <module>/src/, so users and the tree both include <riskplan/<module>/x.h>.
@@ -48,15 +50,17 @@ foreach(module IN LISTS RISKPLAN_MODULES)
   target_include_directories(riskplan PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${module}/include>)
 endforeach()
-target_include_directories(riskplan PUBLIC $<INSTALL_INTERFACE:include>)
+target_include_directories(riskplan PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(riskplan PRIVATE ${STB_INCLUDE_DIR})
-# OMPL types appear in the BIT* objective's public header.
-target_include_directories(riskplan SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_compile_options(riskplan PRIVATE -Wall -Wextra)
 target_compile_definitions(riskplan PRIVATE RISKPLAN_VERSION_STRING="${PROJECT_VERSION}")
+# OMPL stays out of the public headers (forward declarations only); it is linked publicly so
+# that a static libriskplan brings it into the user's link.
 target_link_libraries(riskplan
-  PUBLIC Eigen3::Eigen Ceres::ceres ${OMPL_LIBRARIES}
+  PUBLIC Eigen3::Eigen Ceres::ceres riskplan::ompl
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+set_target_properties(riskplan PROPERTIES EXPORT_NAME riskplan VERSION ${PROJECT_VERSION}
+                                          SOVERSION ${PROJECT_VERSION_MAJOR})
 
 add_subdirectory(apps)
 
@@ -67,3 +71,56 @@ endif()
 if(RISKPLAN_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# Install: headers, library, CLI, plotting scripts, shipped data and a relocatable package
+# config, so that find_package(riskplan) in another project gives riskplan::riskplan.
+#   <prefix>/include/riskplan/<module>/*.h        every module's public headers, merged
+#   <prefix>/lib/libriskplan.{a,so}                static unless BUILD_SHARED_LIBS
+#   <prefix>/bin/riskplan                          the CLI (finds ../share/riskplan/*.py)
+#   <prefix>/share/riskplan/{plot_run.py, ...}     apps/*.py
+#   <prefix>/share/riskplan/data/{scenarios,maps,campaigns}
+#   <prefix>/lib/cmake/riskplan/                   riskplanConfig.cmake, version, targets
+include(CMakePackageConfigHelpers)
+set(RISKPLAN_INSTALL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/riskplan)
+set(RISKPLAN_INSTALL_SHARE_DIR ${CMAKE_INSTALL_DATADIR}/riskplan)
+set(RISKPLAN_INSTALL_DATA_DIR ${RISKPLAN_INSTALL_SHARE_DIR}/data)
+set(RISKPLAN_INSTALL_BIN_DIR ${CMAKE_INSTALL_BINDIR})
+get_target_property(riskplan_type riskplan TYPE)
+if(riskplan_type STREQUAL "STATIC_LIBRARY")
+  set(RISKPLAN_STATIC TRUE)
+else()
+  set(RISKPLAN_STATIC FALSE)
+endif()
+
+foreach(module IN LISTS RISKPLAN_MODULES)
+  install(DIRECTORY ${module}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          FILES_MATCHING PATTERN "*.h")
+endforeach()
+# A shared libriskplan and the CLI find the installed library through a relative RPATH, and
+# Ceres/OMPL through the linker's default paths (Debian: /usr/lib/<triplet>).
+file(RELATIVE_PATH riskplan_bin_to_lib ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+set_target_properties(riskplan_cli PROPERTIES INSTALL_RPATH "$ORIGIN/${riskplan_bin_to_lib}")
+install(TARGETS riskplan riskplan_cli EXPORT riskplanTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${RISKPLAN_INSTALL_BIN_DIR})
+file(GLOB riskplan_app_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.py)
+install(PROGRAMS ${riskplan_app_scripts} DESTINATION ${RISKPLAN_INSTALL_SHARE_DIR})
+foreach(data_dir scenarios maps campaigns)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/data/${data_dir})
+    install(DIRECTORY data/${data_dir} DESTINATION ${RISKPLAN_INSTALL_DATA_DIR})
+  endif()
+endforeach()
+
+set_target_properties(riskplan_cli PROPERTIES EXPORT_NAME cli)
+install(EXPORT riskplanTargets NAMESPACE riskplan:: DESTINATION ${RISKPLAN_INSTALL_CMAKE_DIR})
+configure_package_config_file(cmake/riskplanConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/riskplanConfig.cmake
+  INSTALL_DESTINATION ${RISKPLAN_INSTALL_CMAKE_DIR}
+  PATH_VARS RISKPLAN_INSTALL_DATA_DIR RISKPLAN_INSTALL_SHARE_DIR RISKPLAN_INSTALL_BIN_DIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/riskplanConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/riskplanConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/riskplanConfigVersion.cmake
+              cmake/riskplanOmplTarget.cmake
+        DESTINATION ${RISKPLAN_INSTALL_CMAKE_DIR})

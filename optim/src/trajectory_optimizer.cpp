@@ -66,6 +66,12 @@ void validateSettings(const OptimizerSettings& s) {
     throw std::invalid_argument("OptimizerSettings.num_threads = " + std::to_string(s.num_threads) +
                                 " must be at least 1");
   }
+  for (std::size_t i = 0; i < s.user_terms.size(); ++i) {
+    if (s.user_terms[i] == nullptr) {
+      throw std::invalid_argument("OptimizerSettings.user_terms[" + std::to_string(i) +
+                                  "] is null");
+    }
+  }
   if (!(s.report_max_step_m >= 0.0) || !std::isfinite(s.report_max_step_m)) {
     throw std::invalid_argument(
         "OptimizerSettings.report_max_step_m = " + std::to_string(s.report_max_step_m) +
@@ -96,16 +102,49 @@ ceres::Solver::Options solverOptions(const OptimizerSettings& s) {
 }
 
 // A residual term kept for the per-kind cost breakdown (evaluated directly, which is cheaper
-// than a Problem::Evaluate per kind).
+// than a Problem::Evaluate per kind). The Problem owns both functions.
 struct Term {
   const ceres::CostFunction* cost_function;
   const double* blocks[2];
+  const ceres::LossFunction* loss = nullptr;  // user terms only
 };
 
-enum FactorKind { kPrior, kObstacle, kRisk, kNonholonomic, kVelocity, kNumFactorKinds };
+enum FactorKind { kPrior, kObstacle, kRisk, kNonholonomic, kVelocity, kUser, kNumFactorKinds };
 
 struct WindowTerms {
   std::vector<Term> terms[kNumFactorKinds];
+};
+
+// What the user's CostTerms add to: the window's problem, shapes checked by CostTermContext.
+class WindowContext final : public CostTermContext {
+ public:
+  WindowContext(Trajectory& trajectory, int first_free, std::vector<double> interpolation_times,
+                ceres::Problem& problem, std::vector<Term>& terms)
+      : CostTermContext(trajectory, first_free, std::move(interpolation_times)),
+        trajectory_(trajectory),
+        problem_(problem),
+        terms_(terms) {}
+
+ private:
+  void addBlock(std::unique_ptr<ceres::CostFunction> cost,
+                std::unique_ptr<ceres::LossFunction> loss, int a, int b) override {
+    double* x_a = trajectory_.state(a);
+    double* x_b = b < 0 ? nullptr : trajectory_.state(b);
+    // The Problem takes ownership (ProblemOptions' default TAKE_OWNERSHIP) and deletes both
+    // when the window's solve ends.
+    ceres::CostFunction* f = cost.release();
+    ceres::LossFunction* rho = loss.release();
+    if (x_b == nullptr) {
+      problem_.AddResidualBlock(f, rho, x_a);
+    } else {
+      problem_.AddResidualBlock(f, rho, x_a, x_b);
+    }
+    terms_.push_back(Term{f, {x_a, x_b}, rho});
+  }
+
+  Trajectory& trajectory_;
+  ceres::Problem& problem_;
+  std::vector<Term>& terms_;
 };
 
 // The problem of one optimisation window, built in this one place: states [held, N] with
@@ -169,9 +208,16 @@ struct WindowBuilder {
             x);
       }
     }
-    // Extension point (issue 7): user-supplied cost terms for the window [held, n] are to be
-    // added here, after the built-in factors, so that every factor of a window is built in
-    // this one function and shows up in the per-kind cost breakdown.
+    // User terms last, so that every factor of a window is built in this one function and
+    // shows up in the per-kind cost breakdown.
+    if (!settings.user_terms.empty()) {
+      std::vector<double> taus;
+      for (int j = 1; j <= m; ++j) taus.push_back(j * dt / (m + 1));
+      WindowContext context(trajectory, first_free, std::move(taus), problem, window.terms[kUser]);
+      for (const std::shared_ptr<const CostTerm>& term : settings.user_terms) {
+        term->addResiduals(context);
+      }
+    }
     return window;
   }
 };
@@ -183,7 +229,15 @@ double termsCost(const std::vector<Term>& terms, std::vector<double>& scratch) {
     if (!term.cost_function->Evaluate(term.blocks, scratch.data(), nullptr)) {
       return std::numeric_limits<double>::quiet_NaN();
     }
-    for (double r : scratch) cost += 0.5 * r * r;
+    double squared_norm = 0.0;
+    for (double r : scratch) squared_norm += r * r;
+    if (term.loss == nullptr) {
+      cost += 0.5 * squared_norm;
+    } else {
+      double rho[3];
+      term.loss->Evaluate(squared_norm, rho);
+      cost += 0.5 * rho[0];
+    }
   }
   return cost;
 }
@@ -196,7 +250,9 @@ FactorCosts factorCosts(const WindowTerms& window) {
   costs.risk = termsCost(window.terms[kRisk], scratch);
   costs.nonholonomic = termsCost(window.terms[kNonholonomic], scratch);
   costs.velocity = termsCost(window.terms[kVelocity], scratch);
-  costs.total = costs.prior + costs.obstacle + costs.risk + costs.nonholonomic + costs.velocity;
+  costs.user = termsCost(window.terms[kUser], scratch);
+  costs.total =
+      costs.prior + costs.obstacle + costs.risk + costs.nonholonomic + costs.velocity + costs.user;
   return costs;
 }
 

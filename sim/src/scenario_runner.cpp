@@ -17,7 +17,7 @@ bool riskEnabled(const Scenario& scenario, const ScenarioOverrides& overrides) {
 }
 
 std::unique_ptr<OnlinePlanner> makeIgpmp2(const Scenario& s, const ScenarioSetup& setup,
-                                          bool use_risk) {
+                                          bool use_risk, const ScenarioOverrides& overrides) {
   const Igpmp2Settings& p = s.planner.igpmp2;
   IncrementalPlannerSettings settings;
   OptimizerSettings& o = settings.optimizer;
@@ -35,6 +35,7 @@ std::unique_ptr<OnlinePlanner> makeIgpmp2(const Scenario& s, const ScenarioSetup
   o.speed_sigma = p.velocity_sigma;
   o.linear_solver = p.linear_solver;
   o.max_iterations = p.max_iterations;
+  o.user_terms = overrides.user_terms;
   return std::make_unique<IncrementalGpmp2Planner>(
       setup.world, setup.robot, settings, use_risk ? setup.risk : nullptr,
       toConfiguration(s.goal, setup.robot.type()));
@@ -110,8 +111,13 @@ ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& o
   setup.start.q_dot = Eigen::VectorXd::Zero(setup.robot.configurationDim());
 
   const bool use_risk = riskEnabled(scenario, overrides);
+  if (!overrides.user_terms.empty() && scenario.planner.type != PlannerKind::kIgpmp2) {
+    throw std::invalid_argument("ScenarioOverrides.user_terms: scenario '" + scenario.name +
+                                "' uses the bitstar planner, which has no Ceres problem; user "
+                                "cost terms need planner.type igpmp2");
+  }
   setup.planner = scenario.planner.type == PlannerKind::kIgpmp2
-                      ? makeIgpmp2(scenario, setup, use_risk)
+                      ? makeIgpmp2(scenario, setup, use_risk, overrides)
                       : makeBitStar(scenario, setup, use_risk);
 
   EpisodeSettings& e = setup.episode;

@@ -28,7 +28,8 @@ constexpr double kMaxReportedClearance = 5.0;  // m
 // The checker with its per-world index (for each grid row, the nearest occupied cell left and
 // right of every cell, O(cells) to build) kept for repeated checks against one world.
 // checkCollisions builds one per call. Holds copies, so the World may go away afterwards.
-// Space outside the occupancy grid but inside the bounds counts as free.
+// Space outside the occupancy grid but inside the bounds counts as free. The const methods only
+// read the index, so concurrent checks from several threads are safe.
 class CollisionChecker {
  public:
   explicit CollisionChecker(const World& world);

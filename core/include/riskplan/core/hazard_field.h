@@ -39,10 +39,12 @@ class HazardField {
 };
 
 // z = g(p) + ε, ε ~ N(0, σ_n²), from a seeded 64-bit Mersenne Twister so that the same seed
-// gives the same readings.
+// gives the same readings. σ_n² in hazard units². Not thread-safe: measure advances the RNG.
 class HazardSensor {
  public:
+  // Throws std::invalid_argument for a negative or non-finite noise variance.
   HazardSensor(HazardField field, double noise_variance, std::uint64_t seed);
+  // Throws std::invalid_argument for a non-finite position.
   double measure(const Eigen::Vector2d& p);
   const HazardField& field() const { return field_; }
   double noiseVariance() const { return noise_variance_; }

@@ -9,10 +9,14 @@
 namespace riskplan {
 
 // Cell (ix, iy) covers [origin + ix·res, origin + (ix+1)·res) × (same in y); iy grows with y
-// (the map_server image's first row is the top, i.e. the largest iy).
+// (the map_server image's first row is the top, i.e. the largest iy). origin in m, resolution
+// in m per cell. occupied/setOccupied do not range-check (hot path): 0 ≤ ix < width,
+// 0 ≤ iy < height is the caller's.
 class OccupancyGrid {
  public:
   OccupancyGrid() = default;
+  // All cells free. Throws std::invalid_argument for a non-finite origin, a resolution that is
+  // not positive and finite, or a non-positive width or height.
   OccupancyGrid(Eigen::Vector2d origin, double resolution, int width, int height);
 
   bool occupied(int ix, int iy) const { return cells_[iy * width_ + ix] != 0; }

@@ -18,13 +18,17 @@ namespace riskplan {
 class SignedDistanceField {
  public:
   SignedDistanceField() = default;
+  // values in m. Throws std::invalid_argument for a non-finite origin, a non-positive
+  // resolution or size, a value count other than width·height, or a non-finite value.
   SignedDistanceField(Eigen::Vector2d origin, double resolution, int width, int height,
                       std::vector<double> values_row_major);  // values[iy * width + ix]
 
+  // Throws std::invalid_argument for an empty grid.
   static SignedDistanceField fromOccupancy(const OccupancyGrid& grid);
 
-  // Bilinear value at p; if gradient is non-null it receives the gradient of the same
-  // bilinear patch (consistent with the value, as the Jacobian checks require).
+  // Bilinear value at p (m); if gradient is non-null it receives the gradient of the same
+  // bilinear patch (consistent with the value, as the Jacobian checks require). Throws
+  // std::logic_error on a default-constructed (empty) field. Const and thread-safe.
   double distance(const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr) const;
 
   const Eigen::Vector2d& origin() const { return origin_; }

@@ -17,7 +17,8 @@ namespace riskplan {
 // select. With RiskGradientForm::kConservative that "Jacobian" is the paper's conservative
 // gradient, deliberately not the derivative of r (REFERENCE.md §8).
 // The factor reads the GP through the shared RiskCost (which shares the GP), so samples the
-// owner adds between solves are seen by the next evaluation.
+// owner adds between solves are seen by the next evaluation; the GP must not change during a
+// solve (Ceres may evaluate residual blocks concurrently).
 template <int D>
 class RiskFactor final : public ceres::SizedCostFunction<1, 2 * D> {
  public:

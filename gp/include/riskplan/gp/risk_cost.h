@@ -30,6 +30,9 @@ struct RiskCostValue {
 };
 
 // Reads the GP through a shared handle: every evaluation sees the GP's current samples.
+// risk and φ in hazard units, f (cost) dimensionless, gradients per m. Copies share the GP.
+// Thread safety as the GP's const calls: concurrent evaluations are safe while nobody modifies
+// the GP (so the owner adds samples between solves, never during one).
 class RiskCost {
  public:
   // Throws std::invalid_argument for a null GP, β ∉ (0,1), γ ≤ 0 or non-finite α.

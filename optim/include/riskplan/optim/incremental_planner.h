@@ -24,11 +24,15 @@ struct IncrementalPlannerSettings {
 // A replan is accepted only when Ceres reports a usable solution and the remaining plan
 // passes the independent dense collision check; otherwise the last good plan is kept and the
 // reason is returned in PlanUpdate::note (a colliding plan is never reported as usable).
+// settings.optimizer.user_terms (cost_term.h) are added to the first plan's and every
+// replan's window; settings.optimizer.compute_report is ignored (this planner runs the dense
+// check on the remaining plan itself). Not thread-safe: one planner per thread.
 class IncrementalGpmp2Planner : public OnlinePlanner {
  public:
   // goal_q: goal configuration (length d), reached at rest at the trajectory's end.
   // risk_cost may be null (risk-unaware planning). Throws std::invalid_argument for a goal of
-  // the wrong length.
+  // the wrong length, reference_points_per_interval < 0, or what TrajectoryOptimizer rejects.
+  // update() throws std::invalid_argument unless state.t is the next support time.
   IncrementalGpmp2Planner(std::shared_ptr<const World> world, RobotModel robot,
                           IncrementalPlannerSettings settings,
                           std::shared_ptr<const RiskCost> risk_cost, Eigen::VectorXd goal_q);

@@ -9,11 +9,13 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/core/robot_model.h"
 #include "riskplan/core/world.h"
 #include "riskplan/gp/risk_cost.h"
+#include "riskplan/optim/cost_term.h"
 #include "riskplan/optim/trajectory.h"
 
 namespace riskplan {
@@ -67,19 +69,25 @@ struct OptimizerSettings {
   int num_threads = 1;
   bool log_progress = false;  // Ceres' per-iteration table on stdout (tuning aid)
 
+  // User-defined cost terms (riskplan/optim/cost_term.h), added to every window after the
+  // built-in factors; their cost is FactorCosts::user. Shared, never null (checked).
+  std::vector<std::shared_ptr<const CostTerm>> user_terms;
+
   // Run the independent dense check after every solve (off in timing loops).
   bool compute_report = true;
   // Spacing of the dense check, m; 0 means half the occupancy grid's resolution.
   double report_max_step_m = 0.0;
 };
 
-// ½‖r‖² summed per factor kind, evaluated at the returned trajectory.
+// ½‖r‖² summed per factor kind over the window's residual blocks, evaluated at the returned
+// trajectory (½ρ(‖r‖²) for user blocks with a loss), so total equals Ceres' final cost.
 struct FactorCosts {
   double prior = 0.0;
   double obstacle = 0.0;  // support and interpolated checks
   double risk = 0.0;      // support and interpolated checks
   double nonholonomic = 0.0;
   double velocity = 0.0;
+  double user = 0.0;  // every OptimizerSettings::user_terms block
   double total = 0.0;
 };
 
@@ -123,7 +131,8 @@ struct OptimizationResult {
 
 // Optimises a Trajectory of support states with the factors of riskplan/factors:
 //   GP prior on every interval, obstacle hinge at support and interpolated points, risk (if a
-//   RiskCost is given and settings.use_risk), nonholonomic (car), speed limit (optional).
+//   RiskCost is given and settings.use_risk), nonholonomic (car), speed limit (optional), and
+//   the user's settings.user_terms (cost_term.h states their contract).
 // States [0, first_free) are traversed and held: only the last of them, first_free − 1,
 // enters the ceres::Problem (as a constant block, to anchor the first free interval); the
 // earlier ones are not in the problem at all, so the work per call does not grow with the
@@ -131,8 +140,8 @@ struct OptimizationResult {
 // The World and RiskCost are shared (the RiskCost sees GP updates between solves).
 class TrajectoryOptimizer {
  public:
-  // Throws std::invalid_argument for a null world, a Qc of the wrong size or not SPD, or
-  // settings out of range (each message names the setting).
+  // Throws std::invalid_argument for a null world, a Qc of the wrong size or not SPD, a null
+  // user term, or settings out of range (each message names the setting).
   TrajectoryOptimizer(std::shared_ptr<const World> world, RobotModel robot,
                       OptimizerSettings settings = {},
                       std::shared_ptr<const RiskCost> risk_cost = nullptr);
@@ -143,7 +152,8 @@ class TrajectoryOptimizer {
 
   // Optimises a copy of initial with states [0, first_free) and the goal held bit-identical.
   // first_free ∈ [1, N]; with first_free = N nothing is free and initial is returned as is.
-  // Throws std::invalid_argument for a trajectory of the wrong dimension or a bad first_free.
+  // Throws std::invalid_argument for a trajectory of the wrong dimension or a bad first_free;
+  // exceptions thrown by a user term propagate.
   OptimizationResult optimize(const Trajectory& initial, int first_free = 1) const;
 
   // The independent dense check (PlanReport's first block) of any trajectory.

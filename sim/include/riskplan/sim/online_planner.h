@@ -23,6 +23,9 @@ struct PlanUpdate {
   Eigen::Vector2d trigger_point = Eigen::Vector2d::Zero();  // the x̄ that fired it
 };
 
+// Implemented by IncrementalGpmp2Planner and BitStarPlanner (riskplan/optim). States and
+// plans are in the world frame, times absolute (s, the episode's clock). A planner is driven
+// by one thread: start once, then update after every move.
 class OnlinePlanner {
  public:
   virtual ~OnlinePlanner() = default;

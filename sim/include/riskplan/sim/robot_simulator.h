@@ -43,10 +43,13 @@ struct SimulatorSettings {
   double max_yaw_rate = 0.0; // rad/s, 0 = unlimited
 };
 
+// One simulated robot; not thread-safe (track advances its state).
 class RobotSimulator {
  public:
+  // Throws std::invalid_argument for a non-positive control period.
   RobotSimulator(RobotType type, SimulatorSettings settings);
 
+  // state.q and q_dot of length d (point 2, car 3), world frame, m, rad, m/s, rad/s.
   void reset(const RobotState& state);
   const RobotState& state() const { return state_; }
 

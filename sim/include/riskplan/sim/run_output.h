@@ -37,7 +37,9 @@ std::string metricsToJson(const EpisodeMetrics& metrics, int indent = 2);
 class RunRecorder {
  public:
   // Creates out_dir (must not exist or be empty; the CLI enforces --force) and writes the
-  // static fields (true hazard, SDF) on the figure grid.
+  // static fields (true hazard, SDF) on the figure grid. Throws std::invalid_argument for a
+  // non-positive field resolution and std::runtime_error naming the file it cannot write (as
+  // do recordStep and finish).
   RunRecorder(std::string out_dir, RunDescription description, const World& world,
               const HazardField& hazard);
 

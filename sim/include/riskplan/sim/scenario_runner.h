@@ -6,12 +6,15 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "riskplan/core/scenario.h"
 #include "riskplan/sim/episode.h"
 #include "riskplan/sim/online_planner.h"
 
 namespace riskplan {
+
+class CostTerm;  // riskplan/optim/cost_term.h
 
 // Everything an episode of a scenario needs, built once (world, GP, risk cost, planner).
 struct ScenarioSetup {
@@ -27,6 +30,10 @@ struct ScenarioSetup {
 
 struct ScenarioOverrides {
   std::optional<bool> risk_enabled;  // e.g. false: the same scenario, risk-unaware
+  // User-defined cost terms added to every iGPMP2 window (OptimizerSettings::user_terms).
+  // setupScenario throws std::invalid_argument for a null entry, or for a non-empty list with
+  // the bitstar planner, which has no Ceres problem to add them to.
+  std::vector<std::shared_ptr<const CostTerm>> user_terms;
 };
 
 // Loads nothing: takes a checked scenario (loadScenario + validateScenario) and builds its run.
