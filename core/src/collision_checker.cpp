@@ -113,8 +113,13 @@ CollisionReport CollisionChecker::check(const RobotModel& robot,
       const double radius = robot.spheres()[k].radius;
       const bool inside = (centre.array() - radius >= bounds_.min.array()).all() &&
                           (centre.array() + radius <= bounds_.max.array()).all();
-      // Capping the search at radius + kMaxReportedClearance caps the clearance at the constant.
-      const double clearance = distanceToOccupied(centre, radius + kMaxReportedClearance) - radius;
+      // Only the minimum clearance is reported, so the search never needs to look farther than
+      // radius + (the minimum so far): a farther obstacle cannot lower it, and before any
+      // collision the cap is ≥ radius, so every collision is still found. The result is exact
+      // and equal to searching up to kMaxReportedClearance, but open space costs a small window
+      // instead of a 5 m one (the replanner's dense check spent most of its time there).
+      const double search = std::max(radius + report.min_clearance, 1e-9);
+      const double clearance = distanceToOccupied(centre, search) - radius;
       report.min_clearance = std::min(report.min_clearance, clearance);
       if (!inside) report.inside_bounds = false;
       if ((!inside || clearance <= 0.0) && report.first_collision_index < 0) {
