@@ -1,12 +1,36 @@
-// riskplan: replay and validate scenario files. Parses arguments; the work is in the library
-// (riskplan/sim/commands.h).
+// riskplan: replay and validate scenario files, run evaluation campaigns. Parses arguments;
+// the work is in the library (riskplan/sim/commands.h, riskplan/sim/campaign.h).
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <string>
+#include <system_error>
 
 #include "riskplan/core/version.h"
+#include "riskplan/sim/campaign.h"
 #include "riskplan/sim/commands.h"
+
+namespace {
+
+// An installed CLI (<prefix>/bin/riskplan) uses the installed <prefix>/share/riskplan/
+// plot_run.py, found relative to its own path so that the prefix can be moved; a build-tree
+// binary has none there and uses the source tree's apps/plot_run.py.
+std::string defaultPlotScript() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path() / RISKPLAN_SHARE_FROM_BINDIR / "plot_run.py";
+    if (fs::is_regular_file(installed, ec)) return installed.lexically_normal().string();
+  }
+  return RISKPLAN_PLOT_SCRIPT;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"riskplan: risk-aware motion planning in partially known environments"};
@@ -15,7 +39,7 @@ int main(int argc, char** argv) {
 
   riskplan::ReplayCommandOptions replay;
   const char* script = std::getenv("RISKPLAN_PLOT_SCRIPT");
-  replay.plot_script = script ? script : RISKPLAN_PLOT_SCRIPT;
+  replay.plot_script = script ? script : defaultPlotScript();
   bool no_plots = false;
   bool risk_off = false;
   CLI::App* replay_cmd = app.add_subcommand("replay", "run a scenario's episode and write its outputs");
@@ -30,6 +54,27 @@ int main(int argc, char** argv) {
   CLI::App* validate_cmd = app.add_subcommand("validate", "check a scenario file without running it");
   validate_cmd->add_option("scenario", validate_path, "scenario YAML file")->required();
 
+  riskplan::CampaignCommandOptions campaign;
+  const char* campaign_script = std::getenv("RISKPLAN_CAMPAIGN_PLOT_SCRIPT");
+  campaign.plot_script =
+      campaign_script ? campaign_script
+                      : (std::filesystem::path(defaultPlotScript()).parent_path() /
+                         "plot_campaign.py").string();
+  bool campaign_no_plots = false;
+  int campaign_episodes = 0;
+  CLI::App* campaign_cmd = app.add_subcommand(
+      "campaign", "run a campaign file's randomised episodes for every planner variant");
+  campaign_cmd->add_option("config", campaign.config_path, "campaign YAML file")->required();
+  campaign_cmd->add_option("--out", campaign.out_dir, "output directory (resumed if it holds "
+                                                      "an earlier run of the same campaign)")
+      ->required();
+  campaign_cmd->add_option("--threads", campaign.threads, "worker threads (0: one per core)");
+  campaign_cmd->add_option("--episodes", campaign_episodes, "run this many episodes instead of "
+                                                            "the file's count");
+  campaign_cmd->add_flag("--force", campaign.force, "discard earlier results in the directory");
+  campaign_cmd->add_flag("--quiet", campaign.quiet, "no progress or summary output");
+  campaign_cmd->add_flag("--no-plots", campaign_no_plots, "write data and summaries, no figures");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -40,6 +85,12 @@ int main(int argc, char** argv) {
     replay.plots = !no_plots;
     if (risk_off) replay.risk_enabled = false;
     return riskplan::replayCommand(replay, std::cout, std::cerr);
+  }
+  if (*campaign_cmd) {
+    campaign.plots = !campaign_no_plots;
+    if (campaign_cmd->count("--episodes")) campaign.episodes = campaign_episodes;
+    campaign.tty = isatty(STDERR_FILENO) != 0;
+    return riskplan::campaignCommand(campaign, std::cout, std::cerr);
   }
   return riskplan::validateCommand(validate_path, std::cout, std::cerr);
 }

@@ -1,0 +1,283 @@
+#!/usr/bin/python3
+"""Figures of one riskplan campaign directory (what `riskplan campaign CONFIG --out DIR` writes).
+
+Usage:  /usr/bin/python3 apps/plot_campaign.py DIR [--out FIGDIR] [--prefix NAME] [--quiet]
+
+Needs Debian's python3-matplotlib and python3-numpy (hence /usr/bin/python3). Runs headless.
+Exit status: 0 on success, 2 when DIR or a file in it is missing or malformed (the message
+names the file), 3 when matplotlib/numpy cannot be imported.
+
+INPUTS (docs/campaigns.md describes every column)
+  DIR/campaign.json  "name", "alpha", "variants": [{"name", "planner", "setting"}, ...],
+                     "oracle": name of the oracle variant or ""
+  DIR/episodes.csv   one row per (episode, variant); used: episode, variant, error,
+                     max_true_hazard, path_length_ratio (empty when undefined)
+  DIR/steps.csv      one row per step; used: variant, replanned, num_samples,
+                     planning_time_ms
+
+OUTPUTS (in FIGDIR, default DIR/figures; file names prefixed with NAME_ when --prefix is given)
+  exposure.png                 max true hazard along the executed path per episode, one
+                               box + strip per variant, the α line dashed
+  path_length_ratio.png        path length / the oracle's in the same episode, per variant
+                               (episodes where both reached the goal); only with an oracle
+  planning_time_vs_samples.png planning time of every (re)plan against the number of GP
+                               samples it was made with, per variant (log scale), with the
+                               median per bin of samples; the oracle's single plan is left out
+Figures are deterministic apart from the timing data they show: no timestamps, no Software
+tag in the PNGs.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+try:
+    import numpy as np
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError as error:  # pragma: no cover - depends on the interpreter
+    sys.stderr.write(
+        "plot_campaign.py: error: %s; run with Debian's /usr/bin/python3 "
+        "(packages python3-matplotlib, python3-numpy)\n" % error)
+    sys.exit(3)
+
+PROG = "plot_campaign.py"
+FIGURE_DPI = 110
+ALPHA_COLOUR = "0.30"
+PLANNER_COLOURS = {"igpmp2": "#1f77b4", "bitstar": "#2ca02c", "oracle": "#7f7f7f"}
+VARIANT_PALETTE = ["#1f77b4", "#ff7f0e", "#9467bd", "#d62728", "#2ca02c", "#8c564b",
+                   "#e377c2", "#17becf", "#bcbd22"]
+JITTER_SEED = 7  # strip-plot jitter: fixed, so the figure only changes with the data
+
+
+class CampaignError(Exception):
+    """A missing or malformed input; the message starts with the file's path."""
+
+
+def read_json(path):
+    if not os.path.isfile(path):
+        raise CampaignError("%s: missing file" % path)
+    try:
+        with open(path, "r", encoding="utf-8") as stream:
+            data = json.load(stream)
+    except (OSError, UnicodeDecodeError) as error:
+        raise CampaignError("%s: cannot read: %s" % (path, error))
+    except json.JSONDecodeError as error:
+        raise CampaignError("%s:%d:%d: invalid JSON: %s" % (path, error.lineno, error.colno,
+                                                            error.msg))
+    if not isinstance(data, dict):
+        raise CampaignError("%s: expected a JSON object at the top level" % path)
+    for key in ("name", "alpha", "variants"):
+        if key not in data:
+            raise CampaignError("%s: missing key \"%s\"" % (path, key))
+    if not isinstance(data["variants"], list) or not data["variants"]:
+        raise CampaignError("%s: \"variants\" must be a non-empty list" % path)
+    for entry in data["variants"]:
+        if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):
+            raise CampaignError("%s: every variant needs a \"name\"" % path)
+    if not isinstance(data["alpha"], (int, float)) or not math.isfinite(data["alpha"]):
+        raise CampaignError("%s: \"alpha\" must be a finite number" % path)
+    return data
+
+
+def read_csv(path, columns):
+    """Rows as dicts of strings; checks that the named columns exist."""
+    if not os.path.isfile(path):
+        raise CampaignError("%s: missing file" % path)
+    try:
+        with open(path, "r", encoding="utf-8", newline="") as stream:
+            reader = csv.DictReader(stream)
+            missing = [c for c in columns if c not in (reader.fieldnames or [])]
+            if missing:
+                raise CampaignError("%s: missing column(s) %s" % (path, ", ".join(missing)))
+            return list(reader)
+    except (OSError, UnicodeDecodeError, csv.Error) as error:
+        raise CampaignError("%s: cannot read: %s" % (path, error))
+
+
+def number(row, key, path, line):
+    text = row.get(key, "")
+    if text is None or text == "":
+        return math.nan
+    try:
+        return float(text)
+    except ValueError:
+        raise CampaignError("%s:%d: column %s: not a number: %r" % (path, line, key, text))
+
+
+class Campaign:
+    def __init__(self, directory):
+        if not os.path.isdir(directory):
+            raise CampaignError("%s: not a directory" % directory)
+        self.meta = read_json(os.path.join(directory, "campaign.json"))
+        self.name = self.meta["name"]
+        self.alpha = float(self.meta["alpha"])
+        self.variants = [v["name"] for v in self.meta["variants"]]
+        self.planner = {v["name"]: v.get("planner", "") for v in self.meta["variants"]}
+        self.oracle = self.meta.get("oracle", "") or ""
+
+        path = os.path.join(directory, "episodes.csv")
+        rows = read_csv(path, ("episode", "variant", "error", "max_true_hazard",
+                               "path_length_ratio"))
+        self.max_hazard = {v: [] for v in self.variants}
+        self.ratio = {v: [] for v in self.variants}
+        for line, row in enumerate(rows, start=2):
+            variant = row["variant"]
+            if variant not in self.max_hazard or row["error"]:
+                continue
+            self.max_hazard[variant].append(number(row, "max_true_hazard", path, line))
+            ratio = number(row, "path_length_ratio", path, line)
+            if math.isfinite(ratio):
+                self.ratio[variant].append(ratio)
+
+        path = os.path.join(directory, "steps.csv")
+        rows = read_csv(path, ("variant", "replanned", "num_samples", "planning_time_ms"))
+        self.timing = {v: ([], []) for v in self.variants}
+        for line, row in enumerate(rows, start=2):
+            variant = row["variant"]
+            if variant not in self.timing or row["replanned"] != "1":
+                continue
+            samples, ms = self.timing[variant]
+            samples.append(number(row, "num_samples", path, line))
+            ms.append(number(row, "planning_time_ms", path, line))
+
+
+def colour(campaign, index):
+    return VARIANT_PALETTE[index % len(VARIANT_PALETTE)]
+
+
+def save_png(fig, path):
+    fig.savefig(path, dpi=FIGURE_DPI, metadata={"Software": None})
+
+
+def strip_box(ax, campaign, values_by_variant, variants):
+    rng = np.random.default_rng(JITTER_SEED)
+    data = [np.asarray(values_by_variant[v], dtype=float) for v in variants]
+    positions = np.arange(1, len(variants) + 1)
+    nonempty = [i for i, d in enumerate(data) if d.size]
+    if nonempty:
+        ax.boxplot([data[i] for i in nonempty], positions=positions[nonempty], widths=0.55,
+                   showfliers=False, medianprops={"color": "black"},
+                   boxprops={"color": "0.35"}, whiskerprops={"color": "0.35"},
+                   capprops={"color": "0.35"})
+    for i, d in enumerate(data):
+        if not d.size:
+            continue
+        x = positions[i] + rng.uniform(-0.18, 0.18, size=d.size)
+        ax.scatter(x, d, s=9, alpha=0.55, color=colour(campaign, campaign.variants.index(
+            variants[i])), edgecolors="none", zorder=3)
+    ax.set_xticks(positions)
+    ax.set_xticklabels(variants, rotation=20, ha="right")
+    ax.set_xlim(0.4, len(variants) + 0.6)
+    ax.grid(axis="y", color="0.9")
+
+
+def plot_exposure(campaign, path):
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    strip_box(ax, campaign, campaign.max_hazard, campaign.variants)
+    ax.axhline(campaign.alpha, color=ALPHA_COLOUR, linestyle="--", linewidth=1.0,
+               label="α = %g" % campaign.alpha)
+    ax.set_ylabel("max true hazard g along the path")
+    ax.set_title("%s: exposure per episode" % campaign.name, fontsize=10)
+    ax.set_ylim(bottom=0.0)
+    ax.legend(loc="upper right", fontsize=8, frameon=False)
+    fig.tight_layout()
+    save_png(fig, path)
+    plt.close(fig)
+
+
+def plot_ratio(campaign, path):
+    variants = [v for v in campaign.variants if v != campaign.oracle]
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    strip_box(ax, campaign, campaign.ratio, variants)
+    ax.axhline(1.0, color=ALPHA_COLOUR, linestyle="--", linewidth=1.0, label="oracle")
+    ax.set_ylabel("path length / oracle's")
+    ax.set_title("%s: path length relative to the oracle (both reached the goal)" %
+                 campaign.name, fontsize=10)
+    ax.legend(loc="upper right", fontsize=8, frameon=False)
+    fig.tight_layout()
+    save_png(fig, path)
+    plt.close(fig)
+
+
+def plot_timing(campaign, path):
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    drawn = False
+    for index, variant in enumerate(campaign.variants):
+        if variant == campaign.oracle:
+            continue
+        samples, ms = (np.asarray(a, dtype=float) for a in campaign.timing[variant])
+        keep = np.isfinite(samples) & np.isfinite(ms) & (ms > 0)
+        samples, ms = samples[keep], ms[keep]
+        if not samples.size:
+            continue
+        drawn = True
+        c = colour(campaign, index)
+        ax.scatter(samples, ms, s=4, alpha=0.15, color=c, edgecolors="none")
+        # Median per bin of GP size, bins of equal width over the variant's range.
+        edges = np.linspace(samples.min(), samples.max() + 1, min(12, int(np.unique(samples).size)) + 1)
+        centres, medians = [], []
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            inside = (samples >= lo) & (samples < hi)
+            if np.count_nonzero(inside) >= 3:
+                centres.append(0.5 * (lo + hi))
+                medians.append(np.median(ms[inside]))
+        if centres:
+            ax.plot(centres, medians, color=c, linewidth=1.6, label=variant)
+        else:
+            ax.scatter([], [], color=c, label=variant)
+    if drawn:
+        ax.set_yscale("log")
+        ax.legend(fontsize=7, frameon=False, ncol=2, loc="upper left")
+    else:
+        ax.text(0.5, 0.5, "no replanning steps", ha="center", va="center",
+                transform=ax.transAxes)
+    ax.set_xlabel("GP samples at planning time")
+    ax.set_ylabel("planning time (ms, wall clock)")
+    ax.set_title("%s: planning time against GP size (lines: bin medians)" % campaign.name,
+                 fontsize=10)
+    ax.grid(color="0.92")
+    fig.tight_layout()
+    save_png(fig, path)
+    plt.close(fig)
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(
+        prog=PROG, description="Figures of a riskplan campaign directory.")
+    parser.add_argument("directory", help="campaign output directory")
+    parser.add_argument("--out", help="directory for the figures (default DIR/figures)")
+    parser.add_argument("--prefix", default="", help="prefix of the figure file names")
+    parser.add_argument("--quiet", action="store_true", help="print nothing on success")
+    return parser.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    say = (lambda message: None) if args.quiet else (lambda message: print(message, flush=True))
+    try:
+        campaign = Campaign(args.directory)
+    except CampaignError as error:
+        sys.stderr.write("%s: error: %s\n" % (PROG, error))
+        return 2
+    out = args.out or os.path.join(args.directory, "figures")
+    os.makedirs(out, exist_ok=True)
+    prefix = args.prefix + "_" if args.prefix else ""
+    jobs = [("exposure.png", plot_exposure)]
+    if campaign.oracle:
+        jobs.append(("path_length_ratio.png", plot_ratio))
+    jobs.append(("planning_time_vs_samples.png", plot_timing))
+    for name, plot in jobs:
+        path = os.path.join(out, prefix + name)
+        plot(campaign, path)
+        say("%s: %s" % (PROG, path))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

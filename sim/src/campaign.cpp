@@ -1,0 +1,746 @@
+// Campaign runner: resumable output directory, thread pool, summaries, and the CLI command.
+//
+// Output directory (docs/campaigns.md):
+//   campaign.json   name, fingerprints of the episode family and of every variant, α, robot
+//   campaign.yaml   a copy of the campaign file of the latest run
+//   episodes.csv    one row per (episode, variant); appended and flushed as runs finish,
+//                   rewritten sorted with the path-length ratios when the campaign is done
+//   steps.csv       one row per step of every run (same life cycle)
+//   summary.md, summary.csv, figures/*.png (apps/plot_campaign.py)
+//
+// Decisions:
+// - Steps are appended before their episode row, and on resume only rows of finished
+//   episodes are kept, so a run interrupted between the two writes is simply run again.
+// - A line that does not parse is tolerated only as the last line (a write cut short); a
+//   malformed line elsewhere means the file is not ours, and the run stops with an error.
+
+#include "riskplan/sim/campaign.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "riskplan/core/version.h"
+
+namespace riskplan {
+
+namespace campaign_detail {
+CampaignRun runDrawnEpisode(const CampaignConfig& config, const EpisodeDraw& draw,
+                            std::size_t variant);
+}  // namespace campaign_detail
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const char* const kEpisodesFile = "episodes.csv";
+const char* const kStepsFile = "steps.csv";
+const char* const kMetaFile = "campaign.json";
+const char* const kConfigCopy = "campaign.yaml";
+const char* const kSummaryMd = "summary.md";
+const char* const kSummaryCsv = "summary.csv";
+const char* const kFigures = "figures";
+
+double percentile(std::vector<double> values, double fraction) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const double rank = fraction * static_cast<double>(values.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(rank));
+  const auto hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (rank - static_cast<double>(lo)) * (values[hi] - values[lo]);
+}
+
+double mean(const std::vector<double>& values) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  return sum / static_cast<double>(values.size());
+}
+
+std::string fixed(double value, int decimals) {
+  if (!std::isfinite(value)) return "–";
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, value);
+  return buffer;
+}
+
+std::string percent(double rate) {
+  if (!std::isfinite(rate)) return "–";
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.0f %%", 100.0 * rate);
+  return buffer;
+}
+
+std::string csvNumber(double value) {
+  if (!std::isfinite(value)) return "";
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.6g", value);
+  return buffer;
+}
+
+std::string shortNumber(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%g", value);
+  return buffer;
+}
+
+std::string metricName(RiskMetricKind kind) {
+  switch (kind) {
+    case RiskMetricKind::kExpectation:
+      return "expectation";
+    case RiskMetricKind::kValueAtRisk:
+      return "VaR";
+    case RiskMetricKind::kConditionalValueAtRisk:
+      return "CVaR";
+  }
+  return "?";
+}
+
+// One line saying what a variant plans with, from its scenario.
+std::string variantSetting(const CampaignConfig& config, std::size_t v) {
+  const Scenario s = variantScenario(config, config.base, v);
+  const RiskCostParameters& c = s.risk.cost;
+  const std::string risk =
+      metricName(c.metric) +
+      (c.metric == RiskMetricKind::kExpectation ? "" : " β=" + shortNumber(c.beta));
+  switch (config.variants[v].kind) {
+    case VariantKind::kOracle:
+      return "batch plan on the true g, no replanning";
+    case VariantKind::kIgpmp2:
+      if (!s.risk.enabled) return "no risk factor";
+      return risk + ", " +
+             (c.gradient_form == RiskGradientForm::kExact ? "exact" : "conservative") + " gradient";
+    case VariantKind::kBitStar:
+      if (!s.risk.enabled) return "path length, no trigger";
+      return "∫f ds, " + risk + ", trigger β′=" + shortNumber(s.planner.bitstar.trigger_beta) +
+             ", " + std::to_string(s.planner.bitstar.max_iterations) + " iterations";
+  }
+  return "";
+}
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Writes text to path through a temporary file and a rename (never a half-written file).
+void writeFileAtomic(const fs::path& path, const std::string& text) {
+  const fs::path temporary = path.string() + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + temporary.string());
+  }
+  std::error_code error;
+  fs::rename(temporary, path, error);
+  if (error) throw std::runtime_error("cannot replace " + path.string() + ": " + error.message());
+}
+
+// Lines of a CSV after its header; a final line that does not parse is dropped as a write
+// cut short, any other bad line is an error. missing file → no rows.
+template <typename Row, typename Parse>
+std::vector<Row> readRows(const fs::path& path, const std::string& header, Parse parse) {
+  std::vector<Row> rows;
+  std::error_code error;
+  if (!fs::exists(path, error)) return rows;
+  const std::string text = readFile(path);
+  std::vector<std::string> lines;
+  std::size_t begin = 0;
+  bool last_complete = true;
+  while (begin < text.size()) {
+    const std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) {
+      lines.push_back(text.substr(begin));
+      last_complete = false;
+      break;
+    }
+    lines.push_back(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  if (lines.empty()) return rows;
+  if (lines.front() != header) {
+    throw CampaignDirectoryError(path.string() +
+                                 ": the header is not the one this riskplan writes; was it "
+                                 "written by another version? (use --force to start over)");
+  }
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const bool last = i + 1 == lines.size();
+    if (last && !last_complete) break;  // cut short: its run is done again
+    try {
+      rows.push_back(parse(lines[i]));
+    } catch (const std::exception& e) {
+      if (last) break;
+      throw CampaignDirectoryError(path.string() + ":" + std::to_string(i + 1) +
+                                   ": malformed row (" + e.what() + "); use --force to start over");
+    }
+  }
+  return rows;
+}
+
+using RunKey = std::pair<int, std::string>;  // (episode, variant)
+
+struct Job {
+  int episode = 0;
+  std::size_t variant = 0;
+  bool bitstar = false;
+};
+
+std::string metaJson(const CampaignConfig& config) {
+  nlohmann::ordered_json meta;
+  meta["name"] = config.name;
+  meta["description"] = config.description;
+  meta["config"] = config.file;
+  meta["base_scenario"] = config.base_scenario_path;
+  meta["riskplan_version"] = versionString();
+  meta["family_fingerprint"] = config.family_fingerprint;
+  meta["episodes"] = config.episodes;
+  meta["seed"] = config.seed;
+  meta["alpha"] = config.base.risk.cost.alpha;
+  meta["robot"] = toString(config.base.robot.type);
+  nlohmann::ordered_json variants = nlohmann::ordered_json::array();
+  for (std::size_t v = 0; v < config.variants.size(); ++v) {
+    const CampaignVariant& variant = config.variants[v];
+    variants.push_back({{"name", variant.name},
+                        {"planner", toString(variant.kind)},
+                        {"setting", variantSetting(config, v)},
+                        {"fingerprint", variant.fingerprint}});
+  }
+  meta["variants"] = variants;
+  meta["oracle"] = config.oracleIndex() >= 0 ? config.variants[config.oracleIndex()].name : "";
+  return meta.dump(2) + "\n";
+}
+
+// Throws CampaignDirectoryError when the stored campaign is not this one.
+void checkStoredCampaign(const CampaignConfig& config, const fs::path& meta_path) {
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(readFile(meta_path));
+  } catch (const std::exception& e) {
+    throw CampaignDirectoryError(meta_path.string() + ": unreadable (" + e.what() +
+                                 "); use --force to start over");
+  }
+  const std::string hint =
+      "; use another --out directory, or --force to discard the earlier results";
+  const std::string stored_family = meta.value("family_fingerprint", "");
+  if (stored_family != config.family_fingerprint) {
+    throw CampaignDirectoryError(
+        meta_path.parent_path().string() + " holds results of a different campaign ('" +
+        meta.value("name", std::string("?")) + "' from " + meta.value("config", std::string("?")) +
+        "): the episode rules, seed, base scenario or riskplan version differ" + hint);
+  }
+  if (!meta.contains("variants") || !meta["variants"].is_array()) {
+    throw CampaignDirectoryError(meta_path.string() + ": no variant list" + hint);
+  }
+  for (const auto& stored : meta["variants"]) {
+    const std::string name = stored.value("name", "");
+    const auto it = std::find_if(config.variants.begin(), config.variants.end(),
+                                 [&](const CampaignVariant& v) { return v.name == name; });
+    if (it == config.variants.end()) {
+      throw CampaignDirectoryError(meta_path.parent_path().string() +
+                                   " holds results of variant '" + name +
+                                   "', which this campaign file no longer has" + hint);
+    }
+    if (stored.value("fingerprint", "") != it->fingerprint) {
+      throw CampaignDirectoryError(meta_path.parent_path().string() + ": variant '" + name +
+                                   "' was defined differently in the earlier run" + hint);
+    }
+  }
+}
+
+std::string formatDuration(double seconds) {
+  if (!(seconds >= 0.0) || !std::isfinite(seconds)) return "--:--";
+  const long total = std::lround(seconds);
+  char buffer[32];
+  if (total >= 3600) {
+    std::snprintf(buffer, sizeof(buffer), "%ld:%02ld:%02ld", total / 3600, (total / 60) % 60,
+                  total % 60);
+  } else {
+    std::snprintf(buffer, sizeof(buffer), "%ld:%02ld", total / 60, total % 60);
+  }
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
+                                              std::vector<CampaignEpisodeRow>& rows,
+                                              const std::vector<CampaignStepRow>& steps) {
+  const int oracle = config.oracleIndex();
+  std::map<int, const CampaignEpisodeRow*> oracle_rows;
+  if (oracle >= 0) {
+    for (const CampaignEpisodeRow& row : rows) {
+      if (row.variant == config.variants[oracle].name) oracle_rows[row.episode] = &row;
+    }
+  }
+  for (CampaignEpisodeRow& row : rows) {
+    row.path_length_ratio = std::numeric_limits<double>::quiet_NaN();
+    const auto it = oracle_rows.find(row.episode);
+    if (it == oracle_rows.end()) continue;
+    const CampaignEpisodeRow& reference = *it->second;
+    if (row.error.empty() && reference.error.empty() && row.goal_reached &&
+        reference.goal_reached && reference.path_length_m > 0.0) {
+      row.path_length_ratio = row.path_length_m / reference.path_length_m;
+    }
+  }
+
+  std::vector<VariantSummary> summary;
+  for (std::size_t v = 0; v < config.variants.size(); ++v) {
+    const CampaignVariant& variant = config.variants[v];
+    VariantSummary s;
+    s.variant = variant.name;
+    s.planner = toString(variant.kind);
+    s.setting = variantSetting(config, v);
+    std::vector<double> max_hazard, integrated, ratio, replans;
+    int success = 0, goal = 0, collision = 0, exceed = 0, ran = 0;
+    for (const CampaignEpisodeRow& row : rows) {
+      if (row.variant != variant.name || row.episode >= config.episodes) continue;
+      ++s.episodes;
+      if (!row.error.empty()) {
+        ++s.errors;
+        continue;
+      }
+      ++ran;
+      success += row.success;
+      goal += row.goal_reached;
+      collision += !row.collision_free;
+      exceed += row.exceeded_alpha;
+      max_hazard.push_back(row.max_true_hazard);
+      integrated.push_back(row.integrated_true_hazard);
+      replans.push_back(row.replans);
+      if (std::isfinite(row.path_length_ratio)) ratio.push_back(row.path_length_ratio);
+    }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    s.success_rate = s.episodes ? static_cast<double>(success) / s.episodes : nan;
+    s.goal_rate = s.episodes ? static_cast<double>(goal) / s.episodes : nan;
+    s.collision_rate = ran ? static_cast<double>(collision) / ran : nan;
+    s.exceed_alpha_rate = ran ? static_cast<double>(exceed) / ran : nan;
+    s.max_hazard_mean = mean(max_hazard);
+    s.max_hazard_p95 = percentile(max_hazard, 0.95);
+    s.integrated_hazard_mean = mean(integrated);
+    s.ratio_episodes = static_cast<int>(ratio.size());
+    s.length_ratio_mean = mean(ratio);
+    s.length_ratio_median = percentile(ratio, 0.5);
+    s.replans_mean = mean(replans);
+    std::vector<double> plan_ms;
+    for (const CampaignStepRow& step : steps) {
+      if (step.variant == variant.name && step.replanned && step.episode < config.episodes) {
+        plan_ms.push_back(step.planning_time_ms);
+      }
+    }
+    s.plan_time_median_ms = percentile(plan_ms, 0.5);
+    s.plan_time_p95_ms = percentile(plan_ms, 0.95);
+    summary.push_back(s);
+  }
+  return summary;
+}
+
+std::string summaryMarkdown(const CampaignConfig& config,
+                            const std::vector<VariantSummary>& summary) {
+  std::ostringstream md;
+  const int oracle = config.oracleIndex();
+  md << "| variant | planner | setting | runs | success | collision | max g > α | max g mean | "
+        "max g p95 | ∫g ds mean | length / oracle | replans | plan ms median | plan ms p95 |\n";
+  md << "|---|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  for (const VariantSummary& s : summary) {
+    md << "| " << s.variant << " | " << s.planner << " | " << s.setting << " | " << s.episodes;
+    if (s.errors) md << " (" << s.errors << " failed to run)";
+    md << " | " << percent(s.success_rate) << " | " << percent(s.collision_rate) << " | "
+       << percent(s.exceed_alpha_rate) << " | " << fixed(s.max_hazard_mean, 1) << " | "
+       << fixed(s.max_hazard_p95, 1) << " | " << fixed(s.integrated_hazard_mean, 1) << " | "
+       << (oracle >= 0 ? fixed(s.length_ratio_mean, 3) : "–") << " | " << fixed(s.replans_mean, 1)
+       << " | " << fixed(s.plan_time_median_ms, 1) << " | " << fixed(s.plan_time_p95_ms, 1)
+       << " |\n";
+  }
+  return md.str();
+}
+
+std::string summaryCsv(const std::vector<VariantSummary>& summary) {
+  std::ostringstream csv;
+  csv << "variant,planner,setting,episodes,errors,success_rate,goal_rate,collision_rate,"
+         "exceed_alpha_rate,max_hazard_mean,max_hazard_p95,integrated_hazard_mean,"
+         "ratio_episodes,length_ratio_mean,length_ratio_median,replans_mean,"
+         "plan_time_median_ms,plan_time_p95_ms\n";
+  for (const VariantSummary& s : summary) {
+    std::string setting = s.setting;
+    std::replace(setting.begin(), setting.end(), ',', ';');
+    csv << s.variant << ',' << s.planner << ',' << setting << ',' << s.episodes << ',' << s.errors
+        << ',' << csvNumber(s.success_rate) << ',' << csvNumber(s.goal_rate) << ','
+        << csvNumber(s.collision_rate) << ',' << csvNumber(s.exceed_alpha_rate) << ','
+        << csvNumber(s.max_hazard_mean) << ',' << csvNumber(s.max_hazard_p95) << ','
+        << csvNumber(s.integrated_hazard_mean) << ',' << s.ratio_episodes << ','
+        << csvNumber(s.length_ratio_mean) << ',' << csvNumber(s.length_ratio_median) << ','
+        << csvNumber(s.replans_mean) << ',' << csvNumber(s.plan_time_median_ms) << ','
+        << csvNumber(s.plan_time_p95_ms) << '\n';
+  }
+  return csv.str();
+}
+
+CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOptions& options) {
+  const auto started = Clock::now();
+  if (options.out_dir.empty()) throw CampaignDirectoryError("no output directory given");
+  const fs::path dir(options.out_dir);
+  std::error_code error;
+  if (fs::exists(dir, error) && !fs::is_directory(dir, error)) {
+    throw CampaignDirectoryError("'" + dir.string() + "' exists and is not a directory");
+  }
+  fs::create_directories(dir, error);
+  if (error) {
+    throw std::runtime_error("cannot create " + dir.string() + ": " + error.message());
+  }
+  const fs::path episodes_path = dir / kEpisodesFile;
+  const fs::path steps_path = dir / kStepsFile;
+  const fs::path meta_path = dir / kMetaFile;
+  if (options.force) {
+    for (const char* entry :
+         {kEpisodesFile, kStepsFile, kMetaFile, kConfigCopy, kSummaryMd, kSummaryCsv, kFigures}) {
+      fs::remove_all(dir / entry, error);
+    }
+  }
+  if (fs::exists(meta_path, error)) {
+    checkStoredCampaign(config, meta_path);
+  } else if (fs::exists(episodes_path, error) || fs::exists(steps_path, error)) {
+    throw CampaignDirectoryError(dir.string() + " has " + kEpisodesFile + " or " + kStepsFile +
+                                 " but no " + kMetaFile +
+                                 ", so they cannot be matched to this campaign; use --force to "
+                                 "start over");
+  }
+
+  // Earlier results: finished runs, and the steps of those runs only.
+  std::vector<CampaignEpisodeRow> rows =
+      readRows<CampaignEpisodeRow>(episodes_path, campaignEpisodeHeader(),
+                                   [](const std::string& l) { return parseEpisodeRow(l); });
+  std::set<RunKey> finished;
+  {
+    std::vector<CampaignEpisodeRow> unique;
+    for (CampaignEpisodeRow& row : rows) {
+      if (finished.insert({row.episode, row.variant}).second) unique.push_back(std::move(row));
+    }
+    rows = std::move(unique);
+  }
+  std::vector<CampaignStepRow> steps;
+  for (CampaignStepRow& step :
+       readRows<CampaignStepRow>(steps_path, campaignStepHeader(),
+                                 [](const std::string& l) { return parseStepRow(l); })) {
+    if (finished.count({step.episode, step.variant})) steps.push_back(std::move(step));
+  }
+  {
+    std::string text = campaignEpisodeHeader() + "\n";
+    for (const CampaignEpisodeRow& row : rows) text += toCsv(row) + "\n";
+    writeFileAtomic(episodes_path, text);
+    text = campaignStepHeader() + "\n";
+    for (const CampaignStepRow& step : steps) text += toCsv(step) + "\n";
+    writeFileAtomic(steps_path, text);
+  }
+  writeFileAtomic(meta_path, metaJson(config));
+  writeFileAtomic(dir / kConfigCopy, readFile(config.file));
+
+  // Pending runs, in (episode, variant) order; their episodes drawn up front so that a rule
+  // that cannot be met stops the campaign before anything runs.
+  std::vector<Job> pending;
+  std::vector<int> to_draw;
+  for (int e = 0; e < config.episodes; ++e) {
+    for (std::size_t v = 0; v < config.variants.size(); ++v) {
+      if (finished.count({e, config.variants[v].name})) continue;
+      pending.push_back({e, v, config.variants[v].kind == VariantKind::kBitStar});
+      if (to_draw.empty() || to_draw.back() != e) to_draw.push_back(e);
+    }
+  }
+  std::map<int, EpisodeDraw> draws;
+  for (EpisodeDraw& draw : drawEpisodes(config, to_draw))
+    draws.emplace(draw.episode, std::move(draw));
+
+  CampaignRunReport report;
+  report.total = config.episodes * static_cast<int>(config.variants.size());
+  report.skipped = report.total - static_cast<int>(pending.size());
+  int threads =
+      options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min(threads, std::max(1, static_cast<int>(pending.size()))));
+  report.threads = threads;
+
+  std::ofstream episodes_out(episodes_path, std::ios::app);
+  std::ofstream steps_out(steps_path, std::ios::app);
+  if (!episodes_out || !steps_out) {
+    throw std::runtime_error("cannot append to " + episodes_path.string());
+  }
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  bool bitstar_running = false;
+  std::size_t next_hint = 0;
+  std::vector<bool> taken(pending.size(), false);
+  int finished_now = 0;
+  std::string fatal;
+  const auto session_start = Clock::now();
+
+  auto progress = [&](int episode, const std::string& variant) {
+    if (!options.progress) return;
+    CampaignProgress p;
+    p.total = report.total;
+    p.skipped = report.skipped;
+    p.done = report.skipped + finished_now;
+    p.elapsed_s = std::chrono::duration<double>(Clock::now() - session_start).count();
+    if (finished_now > 0) {
+      p.eta_s = p.elapsed_s / finished_now * (static_cast<int>(pending.size()) - finished_now);
+    }
+    p.episode = episode;
+    p.variant = variant;
+    options.progress(p);
+  };
+  progress(-1, "");
+
+  auto worker = [&]() {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (true) {
+      if (!fatal.empty()) return;
+      // The first job not taken, skipping BIT* jobs while a BIT* run is going.
+      std::size_t pick = pending.size();
+      bool any_left = false;
+      for (std::size_t i = next_hint; i < pending.size(); ++i) {
+        if (taken[i]) continue;
+        any_left = true;
+        if (pending[i].bitstar && bitstar_running) continue;
+        pick = i;
+        break;
+      }
+      if (!any_left) return;
+      if (pick == pending.size()) {
+        changed.wait(lock);
+        continue;
+      }
+      taken[pick] = true;
+      while (next_hint < pending.size() && taken[next_hint]) ++next_hint;
+      const Job job = pending[pick];
+      if (job.bitstar) bitstar_running = true;
+      lock.unlock();
+
+      CampaignRun run =
+          campaign_detail::runDrawnEpisode(config, draws.at(job.episode), job.variant);
+
+      lock.lock();
+      if (job.bitstar) bitstar_running = false;
+      for (const CampaignStepRow& step : run.steps) steps_out << toCsv(step) << '\n';
+      steps_out.flush();
+      episodes_out << toCsv(run.row) << '\n';
+      episodes_out.flush();
+      if (!steps_out || !episodes_out) {
+        fatal = "cannot write to " + dir.string();
+      }
+      steps.insert(steps.end(), run.steps.begin(), run.steps.end());
+      rows.push_back(std::move(run.row));
+      ++finished_now;
+      progress(job.episode, config.variants[job.variant].name);
+      changed.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (std::thread& thread : pool) thread.join();
+  episodes_out.close();
+  steps_out.close();
+  if (!fatal.empty()) throw std::runtime_error(fatal);
+  report.run = finished_now;
+
+  // Sorted, with ratios, and the summaries.
+  std::map<std::string, std::size_t> order;
+  for (std::size_t v = 0; v < config.variants.size(); ++v) order[config.variants[v].name] = v;
+  auto rank = [&](int episode, const std::string& variant) {
+    const auto it = order.find(variant);
+    return std::make_pair(episode, it == order.end() ? order.size() : it->second);
+  };
+  std::stable_sort(rows.begin(), rows.end(), [&](const auto& a, const auto& b) {
+    return rank(a.episode, a.variant) < rank(b.episode, b.variant);
+  });
+  std::stable_sort(steps.begin(), steps.end(), [&](const auto& a, const auto& b) {
+    return std::make_pair(rank(a.episode, a.variant), a.step) <
+           std::make_pair(rank(b.episode, b.variant), b.step);
+  });
+  report.summary = summarizeCampaign(config, rows, steps);
+  {
+    std::string text = campaignEpisodeHeader() + "\n";
+    for (const CampaignEpisodeRow& row : rows) text += toCsv(row) + "\n";
+    writeFileAtomic(episodes_path, text);
+    text = campaignStepHeader() + "\n";
+    for (const CampaignStepRow& step : steps) text += toCsv(step) + "\n";
+    writeFileAtomic(steps_path, text);
+  }
+  for (const CampaignEpisodeRow& row : rows) report.errors += !row.error.empty();
+
+  std::ostringstream md;
+  md << "# Campaign " << config.name << "\n\n";
+  if (!config.description.empty()) md << config.description << "\n\n";
+  md << config.episodes << " episodes × " << config.variants.size() << " variants; base scenario `"
+     << config.base_scenario_path << "` (" << toString(config.base.robot.type)
+     << " robot), α = " << shortNumber(config.base.risk.cost.alpha) << ", seed " << config.seed
+     << ". Made by `riskplan campaign " << config.file << " --out " << options.out_dir
+     << "` (riskplan " << versionString() << ").\n\n";
+  md << summaryMarkdown(config, report.summary);
+  md << "\nsuccess: goal reached, no collision and max g ≤ α. Rates of collision and of max g > α, "
+        "and the exposure statistics, are over the runs that ran; length / oracle is the mean "
+        "over episodes in which both reached the goal. Plan times are wall clock (every "
+        "planning call, the first plan included), measured with "
+     << threads << " thread(s) on this machine.\n";
+  writeFileAtomic(dir / kSummaryMd, md.str());
+  writeFileAtomic(dir / kSummaryCsv, summaryCsv(report.summary));
+  report.rows = std::move(rows);
+  report.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
+  return report;
+}
+
+namespace {
+
+std::string shellQuote(const std::string& s) {
+  std::string quoted = "'";
+  for (char c : s) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+// Progress on err: one updating line on a terminal, otherwise a line per 10 % (or per
+// 30 s) and at the end.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(std::ostream& err, bool tty, std::string name)
+      : err_(err), tty_(tty), name_(std::move(name)) {}
+
+  void operator()(const CampaignProgress& p) {
+    if (p.episode < 0) {
+      err_ << "campaign " << name_ << ": " << p.total << " runs";
+      if (p.skipped) err_ << ", " << p.skipped << " already done";
+      err_ << "\n" << std::flush;
+      last_line_ = std::chrono::steady_clock::now();
+      return;
+    }
+    const double fraction = p.total ? static_cast<double>(p.done) / p.total : 1.0;
+    if (tty_) {
+      constexpr int kWidth = 30;
+      const int filled = static_cast<int>(std::lround(fraction * kWidth));
+      std::string bar(static_cast<std::size_t>(filled), '#');
+      bar += std::string(static_cast<std::size_t>(kWidth - filled), '.');
+      char line[256];
+      std::snprintf(line, sizeof(line), "\r[%s] %d/%d %3.0f%%  elapsed %s  ETA %s  (%d %s)",
+                    bar.c_str(), p.done, p.total, 100.0 * fraction,
+                    formatDuration(p.elapsed_s).c_str(), formatDuration(p.eta_s).c_str(), p.episode,
+                    p.variant.c_str());
+      std::string text = line;
+      if (text.size() < width_) text += std::string(width_ - text.size(), ' ');
+      width_ = std::max(width_, text.size());
+      err_ << text << (p.done == p.total ? "\n" : "") << std::flush;
+      return;
+    }
+    const int decile = static_cast<int>(std::floor(10.0 * fraction));
+    const auto now = std::chrono::steady_clock::now();
+    const bool due = decile > last_decile_ ||
+                     std::chrono::duration<double>(now - last_line_).count() >= 30.0 ||
+                     p.done == p.total;
+    if (!due) return;
+    last_decile_ = decile;
+    last_line_ = now;
+    err_ << "campaign " << name_ << ": " << p.done << "/" << p.total << " runs ("
+         << static_cast<int>(std::lround(100.0 * fraction)) << " %), elapsed "
+         << formatDuration(p.elapsed_s) << ", ETA " << formatDuration(p.eta_s) << "\n"
+         << std::flush;
+  }
+
+ private:
+  std::ostream& err_;
+  bool tty_;
+  std::string name_;
+  std::size_t width_ = 0;
+  int last_decile_ = 0;
+  std::chrono::steady_clock::time_point last_line_;
+};
+
+}  // namespace
+
+int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, std::ostream& err) {
+  CampaignConfig config;
+  try {
+    config = loadCampaign(options.config_path);
+  } catch (const ScenarioError& e) {
+    err << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << options.config_path << ": " << e.what() << "\n";
+    return 2;
+  }
+  if (options.out_dir.empty()) {
+    err << "riskplan campaign: --out DIR is required\n";
+    return 2;
+  }
+  if (options.threads < 0) {
+    err << "riskplan campaign: --threads must be >= 0 (0: one per core), got " << options.threads
+        << "\n";
+    return 2;
+  }
+  if (options.episodes) {
+    if (*options.episodes < 1) {
+      err << "riskplan campaign: --episodes must be >= 1, got " << *options.episodes << "\n";
+      return 2;
+    }
+    config.episodes = *options.episodes;
+  }
+
+  CampaignRunOptions run;
+  run.out_dir = options.out_dir;
+  run.threads = options.threads;
+  run.force = options.force;
+  ProgressPrinter printer(err, options.tty, config.name);
+  if (!options.quiet) run.progress = [&printer](const CampaignProgress& p) { printer(p); };
+
+  CampaignRunReport report;
+  try {
+    report = runCampaign(config, run);
+  } catch (const ScenarioError& e) {
+    err << e.what() << "\n";
+    return 2;
+  } catch (const CampaignDirectoryError& e) {
+    err << "riskplan campaign: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "riskplan campaign: " << e.what() << "\n";
+    return 3;
+  }
+
+  if (options.plots) {
+    std::string command = shellQuote(options.python) + " " + shellQuote(options.plot_script) + " " +
+                          shellQuote(options.out_dir);
+    if (options.quiet) command += " --quiet";
+    if (std::system(command.c_str()) != 0) {
+      err << "riskplan campaign: plotting failed (" << command << ")\n";
+      return 3;
+    }
+  }
+  if (report.errors) {
+    err << "riskplan campaign: " << report.errors
+        << " run(s) could not run; see the error column of " << options.out_dir
+        << "/episodes.csv\n";
+  }
+  if (!options.quiet) {
+    out << summaryMarkdown(config, report.summary);
+    out << report.run << " runs in " << std::fixed << std::setprecision(1) << report.wall_time_s
+        << " s on " << report.threads << " thread(s)";
+    if (report.skipped) out << ", " << report.skipped << " resumed";
+    out << "; outputs in " << options.out_dir << " (summary.md, summary.csv, episodes.csv, "
+        << "steps.csv" << (options.plots ? ", figures/" : "") << ")\n";
+  }
+  return 0;
+}
+
+}  // namespace riskplan

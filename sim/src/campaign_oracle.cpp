@@ -1,0 +1,408 @@
+// The campaign's oracle: a plan made once knowing the true hazard (campaign.h, runOracleEpisode).
+//
+// Decisions:
+// - The truth enters the optimiser as a GP of noise-free readings (truthGp), so the oracle is
+//   the same iGPMP2 optimisation, factors and settings as the planners it is compared with;
+//   only its knowledge differs.
+// - Local optimisation alone is a poor oracle: from the straight line, a risk term of
+//   exp(γ(g − α)) with g ≈ 100 ≫ α dwarfs the obstacle term and Levenberg–Marquardt wanders
+//   (measured on car_small: colliding 20 m paths). A grid search on the truth first finds the
+//   way around (A* on length·(1 + 1000·max(0, g − α′)/α′), α′ the oracle's threshold), and
+//   the optimiser starts from that path, where the risk term is already inactive.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <queue>
+
+#include "riskplan/optim/trajectory.h"
+#include "riskplan/optim/trajectory_optimizer.h"
+#include "riskplan/sim/campaign.h"
+#include "riskplan/sim/scenario_runner.h"
+
+namespace riskplan {
+namespace {
+
+// Weight of hazard above α′ in the grid search, per unit of relative excess: 1 m driven at
+// 10 % above α′ costs as much as a 100 m detour, so the search exceeds α′ only when it must.
+constexpr double kExcessPenalty = 1000.0;
+
+struct TruthSamples {
+  GpHyperparameters hyperparameters;
+  std::vector<Eigen::Vector2d> positions;
+  std::vector<double> values;
+};
+
+TruthSamples truthSamples(const HazardField& hazard, const WorldBounds& bounds,
+                          const OracleSettings& settings) {
+  TruthSamples truth;
+  const std::vector<HazardSource>& sources = hazard.sources();
+  if (sources.empty()) return truth;
+  double min_width = std::numeric_limits<double>::infinity();
+  double max_gain = 0.0;
+  for (const HazardSource& s : sources) {
+    min_width = std::min({min_width, s.width_x, s.width_y});
+    max_gain = std::max(max_gain, s.gain);
+  }
+  GpHyperparameters& h = truth.hyperparameters;
+  h.length_scale = min_width / std::sqrt(2.0);
+  h.signal_variance = std::max(max_gain * max_gain, 1.0);
+  h.noise_variance = settings.noise_ratio * h.signal_variance;
+  const double spacing = settings.spacing * h.length_scale;
+  const Eigen::Vector2d extent = bounds.max - bounds.min;
+  const int nx = static_cast<int>(std::floor(extent.x() / spacing + 1e-9)) + 1;
+  const int ny = static_cast<int>(std::floor(extent.y() / spacing + 1e-9)) + 1;
+  for (int ix = 0; ix < nx; ++ix) {
+    for (int iy = 0; iy < ny; ++iy) {
+      const Eigen::Vector2d p = bounds.min + spacing * Eigen::Vector2d(ix, iy);
+      bool near = false;
+      for (const HazardSource& s : sources) {
+        const Eigen::Vector2d d = (p - s.peak()).cwiseAbs();
+        if (d.x() <= settings.margin * s.width_x && d.y() <= settings.margin * s.width_y) {
+          near = true;
+          break;
+        }
+      }
+      if (!near) continue;
+      truth.positions.push_back(p);
+      truth.values.push_back(hazard.value(p));
+    }
+  }
+  return truth;
+}
+
+// Scenario → optimiser settings, as the scenario runner maps them for iGPMP2
+// (sim/src/scenario_runner.cpp, makeIgpmp2).
+OptimizerSettings optimizerSettings(const Scenario& s, int configuration_dim) {
+  const Igpmp2Settings& p = s.planner.igpmp2;
+  OptimizerSettings o;
+  o.num_intervals = p.support_states;
+  o.total_time_s = s.duration_s;
+  o.qc = p.qc * Eigen::MatrixXd::Identity(configuration_dim, configuration_dim);
+  o.obstacle_sigma = p.obstacle_sigma;
+  o.obstacle_epsilon_m = p.obstacle_epsilon;
+  o.interpolation_points = p.interpolation_points;
+  o.use_risk = true;
+  o.risk_sigma = s.risk.sigma;
+  o.nonholonomic_sigma = p.nonholonomic_sigma;
+  o.max_speed_mps = s.robot.max_speed_mps;
+  o.speed_sigma = p.velocity_sigma;
+  o.linear_solver = p.linear_solver;
+  o.max_iterations = p.max_iterations;
+  return o;
+}
+
+// Shortest path by the truth on an 8-connected grid of cell centres (A*, Euclidean heuristic:
+// admissible since every edge costs at least its length), string-pulled so that no shortcut
+// is less clear or more exposed than the grid path it replaces. Empty when the goal is
+// unreachable. Positions only.
+class GridSearch {
+ public:
+  GridSearch(const World& world, const RobotModel& robot, const HazardField& hazard, double alpha,
+             double resolution_m, double margin_m)
+      : world_(world),
+        hazard_(hazard),
+        radius_(robot.boundingRadius()),
+        alpha_(alpha),
+        h_(resolution_m),
+        margin_(margin_m) {
+    const Eigen::Vector2d extent = world.bounds.max - world.bounds.min;
+    nx_ = std::max(1, static_cast<int>(std::ceil(extent.x() / h_)));
+    ny_ = std::max(1, static_cast<int>(std::ceil(extent.y() / h_)));
+  }
+
+  // Clearance of the bounding disc at p: to obstacles and to the world's edges, m.
+  double clearance(const Eigen::Vector2d& p) const {
+    const WorldBounds& b = world_.bounds;
+    const double edge =
+        std::min({p.x() - b.min.x(), b.max.x() - p.x(), p.y() - b.min.y(), b.max.y() - p.y()});
+    return std::min(world_.sdf.distance(p), edge) - radius_;
+  }
+
+  std::vector<Eigen::Vector2d> path(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
+    // A start or goal closer than the margin must not make the whole search fail.
+    margin_ = std::min({margin_, clearance(start), clearance(goal)});
+    const int cells = nx_ * ny_;
+    std::vector<double> g(static_cast<std::size_t>(cells));
+    std::vector<char> free(static_cast<std::size_t>(cells));
+    for (int iy = 0; iy < ny_; ++iy) {
+      for (int ix = 0; ix < nx_; ++ix) {
+        const Eigen::Vector2d p = centre(ix, iy);
+        free[index(ix, iy)] = clearance(p) >= margin_;
+        g[index(ix, iy)] = hazard_.value(p);
+      }
+    }
+    const int s = cellOf(start), t = cellOf(goal);
+    free[s] = free[t] = 1;
+
+    std::vector<double> cost(static_cast<std::size_t>(cells), kInfinity);
+    std::vector<int> parent(static_cast<std::size_t>(cells), -1);
+    using Entry = std::pair<double, int>;  // (cost + heuristic, cell)
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+    cost[s] = 0.0;
+    open.push({heuristic(s, t), s});
+    while (!open.empty()) {
+      const auto [priority, c] = open.top();
+      open.pop();
+      if (c == t) break;
+      if (priority > cost[c] + heuristic(c, t) + 1e-12) continue;  // stale entry
+      const int cx = c % nx_, cy = c / nx_;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy) continue;
+          const int x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0 || x >= nx_ || y >= ny_) continue;
+          const int n = index(x, y);
+          if (!free[n]) continue;
+          const double ds = h_ * std::sqrt(static_cast<double>(dx * dx + dy * dy));
+          const double step = ds * weight(0.5 * (g[c] + g[n]));
+          if (cost[c] + step < cost[n]) {
+            cost[n] = cost[c] + step;
+            parent[n] = c;
+            open.push({cost[n] + heuristic(n, t), n});
+          }
+        }
+      }
+    }
+    if (!std::isfinite(cost[t])) return {};
+    std::vector<Eigen::Vector2d> cells_path;
+    for (int c = t; c != -1; c = parent[c]) cells_path.push_back(centre(c % nx_, c / nx_));
+    std::reverse(cells_path.begin(), cells_path.end());
+    cells_path.front() = start;
+    cells_path.back() = goal;
+    return pull(cells_path);
+  }
+
+ private:
+  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+  int index(int ix, int iy) const { return iy * nx_ + ix; }
+  Eigen::Vector2d centre(int ix, int iy) const {
+    return world_.bounds.min + h_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+  }
+  int cellOf(const Eigen::Vector2d& p) const {
+    const Eigen::Vector2d r = (p - world_.bounds.min) / h_;
+    const int ix = std::clamp(static_cast<int>(std::floor(r.x())), 0, nx_ - 1);
+    const int iy = std::clamp(static_cast<int>(std::floor(r.y())), 0, ny_ - 1);
+    return index(ix, iy);
+  }
+  double heuristic(int a, int b) const {
+    return h_ * std::hypot(a % nx_ - b % nx_, a / nx_ - b / nx_);
+  }
+  double weight(double g) const {
+    return 1.0 + kExcessPenalty * std::max(0.0, g - alpha_) / std::max(alpha_, 1e-9);
+  }
+
+  // Greedy string pulling: from each kept point, jump to the farthest later point whose
+  // straight segment stays clear and no more exposed than max(α′, the grid path's max there).
+  std::vector<Eigen::Vector2d> pull(const std::vector<Eigen::Vector2d>& path) const {
+    std::vector<Eigen::Vector2d> kept{path.front()};
+    std::size_t anchor = 0;
+    while (anchor + 1 < path.size()) {
+      std::size_t best = anchor + 1;
+      double path_max = std::max(hazard_.value(path[anchor]), hazard_.value(path[anchor + 1]));
+      for (std::size_t j = anchor + 2; j < path.size(); ++j) {
+        path_max = std::max(path_max, hazard_.value(path[j]));
+        if (segmentClear(path[anchor], path[j], std::max(alpha_, path_max))) best = j;
+      }
+      kept.push_back(path[best]);
+      anchor = best;
+    }
+    return kept;
+  }
+
+  bool segmentClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double max_g) const {
+    const double length = (b - a).norm();
+    const int samples = std::max(1, static_cast<int>(std::ceil(length / (0.5 * h_))));
+    for (int k = 1; k < samples; ++k) {
+      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / samples);
+      if (clearance(p) < margin_ || hazard_.value(p) > max_g + 1e-9) return false;
+    }
+    return true;
+  }
+
+  const World& world_;
+  const HazardField& hazard_;
+  double radius_;
+  double alpha_;
+  double h_;
+  double margin_;
+  int nx_ = 0;
+  int ny_ = 0;
+};
+
+// The oracle's one plan (see runOracleEpisode), then no replanning: after every move the same
+// plan is handed back, and moves end at the plan's support times as iGPMP2's do.
+class OraclePlanner : public OnlinePlanner {
+ public:
+  OraclePlanner(std::shared_ptr<const World> world, RobotModel robot, OptimizerSettings settings,
+                std::shared_ptr<const RiskCost> truth, HazardField hazard, Eigen::VectorXd goal_q,
+                double alpha, double grid_resolution_m)
+      : optimizer_(world, robot, settings, nullptr),
+        world_(std::move(world)),
+        robot_(std::move(robot)),
+        truth_(std::move(truth)),
+        hazard_(std::move(hazard)),
+        goal_q_(std::move(goal_q)),
+        alpha_(alpha),
+        grid_resolution_m_(grid_resolution_m) {}
+
+  std::string name() const override { return "oracle"; }
+
+  PlanUpdate start(const RobotState& state) override {
+    const auto started = std::chrono::steady_clock::now();
+    start_time_ = state.t;
+    const OptimizerSettings& settings = optimizer_.settings();
+    Eigen::VectorXd x0(2 * state.q.size());
+    x0 << state.q, state.q_dot;
+
+    std::vector<Trajectory> initial;
+    // 1. The grid search's path on the truth.
+    GridSearch search(*world_, robot_, hazard_, truth_->parameters().alpha, grid_resolution_m_,
+                      settings.obstacle_epsilon_m);
+    const std::vector<Eigen::Vector2d> path = search.path(state.q.head<2>(), goal_q_.head<2>());
+    if (path.size() >= 2) {
+      std::vector<Eigen::VectorXd> waypoints;
+      for (const Eigen::Vector2d& p : path) {
+        Eigen::VectorXd q = state.q;
+        q.head<2>() = p;
+        waypoints.push_back(q);
+      }
+      waypoints.front() = state.q;
+      waypoints.back() = goal_q_;
+      initial.push_back(
+          polylineTrajectory(waypoints, settings.num_intervals, settings.total_time_s));
+    }
+    // 2. The straight line, as iGPMP2 starts (obstacles first, see below).
+    initial.push_back(straightLineTrajectory(state.q, goal_q_, settings.num_intervals,
+                                             settings.total_time_s, settings.tie_break_offset_m));
+
+    std::optional<Candidate> best;
+    for (std::size_t k = 0; k < initial.size(); ++k) {
+      Trajectory start_path = initial[k];
+      start_path.setState(0, x0);
+      const bool straight = k + 1 == initial.size();
+      if (straight) {
+        // Obstacles and smoothness first, then the truth's risk from there: the risk term
+        // alone can pull the line through an obstacle before the obstacle term bends it.
+        optimizer_.setRiskCost(nullptr);
+        start_path = optimizer_.optimize(start_path, 1).trajectory;
+      }
+      optimizer_.setRiskCost(truth_);
+      const OptimizationResult result = optimizer_.optimize(start_path, 1);
+      Candidate c = judge(result);
+      if (!best || better(c, *best)) best = std::move(c);
+    }
+
+    first_.replanned = true;
+    first_.plan_usable = best->usable;
+    if (!best->usable) first_.note = "oracle: no collision-free plan among the candidates";
+    const Trajectory dense = densify(best->trajectory, kReferencePointsPerInterval);
+    for (int i = 0; i < dense.numStates(); ++i) {
+      first_.plan.push_back({start_time_ + dense.time(i), dense.q(i), dense.qdot(i)});
+    }
+    dt_s_ = best->trajectory.dt();
+    first_.planning_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return first_;
+  }
+
+  PlanUpdate update(const RobotState& /*state*/) override {
+    PlanUpdate kept;
+    kept.replanned = false;
+    kept.plan_usable = first_.plan_usable;
+    kept.plan = first_.plan;
+    return kept;
+  }
+
+  double nextMoveEndTime(const RobotState& state) const override {
+    const double k = std::floor((state.t - start_time_) / dt_s_ + 1e-6);
+    return start_time_ + (k + 1.0) * dt_s_;
+  }
+
+ private:
+  static constexpr int kReferencePointsPerInterval = 20;  // as IncrementalPlannerSettings
+  static constexpr int kCheckPointsPerInterval = 10;
+
+  struct Candidate {
+    Trajectory trajectory;
+    bool usable = false;
+    double max_hazard = std::numeric_limits<double>::infinity();
+    double length_m = std::numeric_limits<double>::infinity();
+  };
+
+  Candidate judge(const OptimizationResult& result) const {
+    Candidate c;
+    c.trajectory = result.trajectory;
+    const PlanReport report = optimizer_.evaluatePlan(c.trajectory);
+    c.usable = result.report.solution_usable && report.collision_free && report.inside_bounds;
+    c.length_m = report.path_length_m;
+    c.max_hazard = 0.0;
+    const Trajectory dense = densify(c.trajectory, kCheckPointsPerInterval);
+    for (int i = 0; i < dense.numStates(); ++i) {
+      c.max_hazard = std::max(c.max_hazard, hazard_.value(dense.q(i).head<2>()));
+    }
+    return c;
+  }
+
+  // Collision-free first; then within α; then the shorter (or, both above α, the less exposed).
+  bool better(const Candidate& a, const Candidate& b) const {
+    if (a.usable != b.usable) return a.usable;
+    const bool a_safe = a.max_hazard <= alpha_, b_safe = b.max_hazard <= alpha_;
+    if (a_safe != b_safe) return a_safe;
+    if (a_safe) return a.length_m < b.length_m;
+    return a.max_hazard < b.max_hazard;
+  }
+
+  TrajectoryOptimizer optimizer_;
+  std::shared_ptr<const World> world_;
+  RobotModel robot_;
+  std::shared_ptr<const RiskCost> truth_;
+  HazardField hazard_;
+  Eigen::VectorXd goal_q_;
+  double alpha_;
+  double grid_resolution_m_;
+  double start_time_ = 0.0;
+  double dt_s_ = 1.0;
+  PlanUpdate first_;
+};
+
+}  // namespace
+
+std::shared_ptr<GaussianProcess> truthGp(const HazardField& hazard, const WorldBounds& bounds,
+                                         const OracleSettings& settings) {
+  const TruthSamples truth = truthSamples(hazard, bounds, settings);
+  auto gp = std::make_shared<GaussianProcess>(truth.hyperparameters);
+  for (std::size_t i = 0; i < truth.positions.size(); ++i) {
+    gp->addSample(truth.positions[i], truth.values[i]);
+  }
+  return gp;
+}
+
+EpisodeResult runOracleEpisode(const Scenario& scenario, const OracleSettings& settings) {
+  const auto world = std::make_shared<const World>(buildWorld(scenario));
+  const RobotModel robot = buildRobot(scenario);
+  const HazardField hazard(scenario.hazard_sources);
+  RiskCostParameters truth_cost = scenario.risk.cost;
+  truth_cost.metric = RiskMetricKind::kExpectation;
+  truth_cost.alpha = scenario.risk.cost.alpha * (1.0 - settings.alpha_margin);
+  truth_cost.gradient_form = RiskGradientForm::kExact;
+  const auto truth =
+      std::make_shared<const RiskCost>(truthGp(hazard, world->bounds, settings), truth_cost);
+
+  // The run itself is the scenario runner's loop with this planner; its readings go to the
+  // runner's GP, which only the per-step records read.
+  ScenarioSetup setup = setupScenario(scenario);
+  EpisodeSettings episode = setup.episode;
+  episode.gp_fit_period = 0;
+  OraclePlanner planner(world, robot, optimizerSettings(scenario, robot.configurationDim()), truth,
+                        hazard, toConfiguration(scenario.goal, robot.type()),
+                        scenario.risk.cost.alpha, settings.grid_resolution_m);
+  return runEpisode(*setup.world, setup.robot, setup.hazard, setup.start, episode, setup.gp,
+                    *setup.risk, scenario.risk.cost.alpha, planner);
+}
+
+}  // namespace riskplan
