@@ -20,9 +20,10 @@ OUTPUTS (in FIGDIR, default DIR/figures; file names prefixed with NAME_ when --p
                                box + strip per variant, the α line dashed
   path_length_ratio.png        path length / the oracle's in the same episode, per variant
                                (episodes where both reached the goal); only with an oracle
-  planning_time_vs_samples.png planning time of every (re)plan against the number of GP
-                               samples it was made with, per variant (log scale), with the
-                               median per bin of samples; the oracle's single plan is left out
+  planning_time_vs_samples.png planning time of the (re)plans against the number of GP
+                               samples they were made with, per variant (log scale): median
+                               and quartiles per bin of samples; the oracle's single plan is
+                               left out
 Figures are deterministic apart from the timing data they show: no timestamps, no Software
 tag in the PNGs.
 """
@@ -218,19 +219,24 @@ def plot_timing(campaign, path):
             continue
         drawn = True
         c = colour(campaign, index)
-        ax.scatter(samples, ms, s=4, alpha=0.15, color=c, edgecolors="none")
-        # Median per bin of GP size, bins of equal width over the variant's range.
-        edges = np.linspace(samples.min(), samples.max() + 1, min(12, int(np.unique(samples).size)) + 1)
-        centres, medians = [], []
+        # Median and interquartile range per bin of GP size (equal-width bins over the
+        # variant's range); sparse bins are left out.
+        edges = np.linspace(samples.min(), samples.max() + 1,
+                            min(15, int(np.unique(samples).size)) + 1)
+        centres, low, median, high = [], [], [], []
         for lo, hi in zip(edges[:-1], edges[1:]):
             inside = (samples >= lo) & (samples < hi)
             if np.count_nonzero(inside) >= 3:
+                q25, q50, q75 = np.percentile(ms[inside], [25, 50, 75])
                 centres.append(0.5 * (lo + hi))
-                medians.append(np.median(ms[inside]))
+                low.append(q25)
+                median.append(q50)
+                high.append(q75)
         if centres:
-            ax.plot(centres, medians, color=c, linewidth=1.6, label=variant)
+            ax.fill_between(centres, low, high, color=c, alpha=0.15, linewidth=0)
+            ax.plot(centres, median, color=c, linewidth=1.6, label=variant)
         else:
-            ax.scatter([], [], color=c, label=variant)
+            ax.scatter(samples, ms, s=8, color=c, label=variant)
     if drawn:
         ax.set_yscale("log")
         ax.legend(fontsize=7, frameon=False, ncol=2, loc="upper left")
@@ -239,7 +245,7 @@ def plot_timing(campaign, path):
                 transform=ax.transAxes)
     ax.set_xlabel("GP samples at planning time")
     ax.set_ylabel("planning time (ms, wall clock)")
-    ax.set_title("%s: planning time against GP size (lines: bin medians)" % campaign.name,
+    ax.set_title("%s: planning time against GP size (median, quartiles)" % campaign.name,
                  fontsize=10)
     ax.grid(color="0.92")
     fig.tight_layout()

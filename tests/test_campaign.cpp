@@ -5,6 +5,7 @@
 // strictly with file:line:key errors; the CLI maps bad input to status 2.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -89,7 +90,9 @@ std::string campaignText(int episodes, int seed) {
 class TempDir {
  public:
   explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("riskplan_test_campaign_" + name)) {
+      // The pid keeps parallel test processes (ctest -j) out of each other's directories.
+      : path_(fs::temp_directory_path() / ("riskplan_test_campaign_" + name + "_" +
+                                            std::to_string(static_cast<long>(::getpid())))) {
     fs::remove_all(path_);
     fs::create_directories(path_);
   }

@@ -1,11 +1,11 @@
-# The car of the paper's experiment 2 (central obstacle, alpha 10, CVaR beta 0.2): 30 episodes
+# The car of the paper's experiment 2 (central obstacle, alpha 10, CVaR beta 0.2): 50 episodes
 # with start and goal drawn on either side of the obstacle and 1-2 hazard sources drawn around
 # it, at least one peak within 1 m of the straight start-goal line, crossed with five iGPMP2
 # settings (BIT* plans for the point robot only). Runs in a few minutes on 2 cores.
 name: car_small
 description: car, central obstacle, 1-2 random sources near the start-goal line, alpha 10, CVaR beta 0.2
 base_scenario: ../scenarios/experiment2_car.yaml
-episodes: 30
+episodes: 50
 seed: 2
 start:
   position: {min: [0.8, 2.0], max: [2.0, 8.0]}

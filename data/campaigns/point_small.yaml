@@ -1,10 +1,10 @@
-# Point robot, obstacle-free 10 m x 10 m field: 40 episodes with 1-3 hazard sources drawn so
+# Point robot, obstacle-free 10 m x 10 m field: 60 episodes with 1-3 hazard sources drawn so
 # that at least one peak lies within 1 m of the straight start-goal line, crossed with six
 # planner settings. Runs in a few minutes on 2 cores (docs/results.md).
 name: point_small
 description: point robot, 1-3 random sources near the start-goal line, alpha 30, CVaR beta 0.05
 base_scenario: ../scenarios/source_on_line.yaml
-episodes: 40
+episodes: 60
 seed: 1
 start:
   position: {min: [0.5, 0.5], max: [2.0, 9.5]}
