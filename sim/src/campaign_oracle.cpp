@@ -74,27 +74,6 @@ TruthSamples truthSamples(const HazardField& hazard, const WorldBounds& bounds,
   return truth;
 }
 
-// Scenario → optimiser settings, as the scenario runner maps them for iGPMP2
-// (sim/src/scenario_runner.cpp, makeIgpmp2).
-OptimizerSettings optimizerSettings(const Scenario& s, int configuration_dim) {
-  const Igpmp2Settings& p = s.planner.igpmp2;
-  OptimizerSettings o;
-  o.num_intervals = p.support_states;
-  o.total_time_s = s.duration_s;
-  o.qc = p.qc * Eigen::MatrixXd::Identity(configuration_dim, configuration_dim);
-  o.obstacle_sigma = p.obstacle_sigma;
-  o.obstacle_epsilon_m = p.obstacle_epsilon;
-  o.interpolation_points = p.interpolation_points;
-  o.use_risk = true;
-  o.risk_sigma = s.risk.sigma;
-  o.nonholonomic_sigma = p.nonholonomic_sigma;
-  o.max_speed_mps = s.robot.max_speed_mps;
-  o.speed_sigma = p.velocity_sigma;
-  o.linear_solver = p.linear_solver;
-  o.max_iterations = p.max_iterations;
-  return o;
-}
-
 // Shortest path by the truth on an 8-connected grid of cell centres (A*, Euclidean heuristic:
 // admissible since every edge costs at least its length), string-pulled so that no shortcut
 // is less clear or more exposed than the grid path it replaces. Empty when the goal is

@@ -18,24 +18,10 @@ bool riskEnabled(const Scenario& scenario, const ScenarioOverrides& overrides) {
 
 std::unique_ptr<OnlinePlanner> makeIgpmp2(const Scenario& s, const ScenarioSetup& setup,
                                           bool use_risk, const ScenarioOverrides& overrides) {
-  const Igpmp2Settings& p = s.planner.igpmp2;
   IncrementalPlannerSettings settings;
-  OptimizerSettings& o = settings.optimizer;
-  o.num_intervals = p.support_states;
-  o.total_time_s = s.duration_s;
-  const int d = setup.robot.configurationDim();
-  o.qc = p.qc * Eigen::MatrixXd::Identity(d, d);
-  o.obstacle_sigma = p.obstacle_sigma;
-  o.obstacle_epsilon_m = p.obstacle_epsilon;
-  o.interpolation_points = p.interpolation_points;
-  o.use_risk = use_risk;
-  o.risk_sigma = s.risk.sigma;
-  o.nonholonomic_sigma = p.nonholonomic_sigma;
-  o.max_speed_mps = s.robot.max_speed_mps;
-  o.speed_sigma = p.velocity_sigma;
-  o.linear_solver = p.linear_solver;
-  o.max_iterations = p.max_iterations;
-  o.user_terms = overrides.user_terms;
+  settings.optimizer = optimizerSettings(s, setup.robot.configurationDim());
+  settings.optimizer.use_risk = use_risk;
+  settings.optimizer.user_terms = overrides.user_terms;
   return std::make_unique<IncrementalGpmp2Planner>(
       setup.world, setup.robot, settings, use_risk ? setup.risk : nullptr,
       toConfiguration(s.goal, setup.robot.type()));
@@ -98,6 +84,25 @@ std::string progressLine(const StepRecord& r, const Scenario& s, int planned_ste
 }
 
 }  // namespace
+
+OptimizerSettings optimizerSettings(const Scenario& s, int configuration_dim) {
+  const Igpmp2Settings& p = s.planner.igpmp2;
+  OptimizerSettings o;
+  o.num_intervals = p.support_states;
+  o.total_time_s = s.duration_s;
+  o.qc = p.qc * Eigen::MatrixXd::Identity(configuration_dim, configuration_dim);
+  o.obstacle_sigma = p.obstacle_sigma;
+  o.obstacle_epsilon_m = p.obstacle_epsilon;
+  o.interpolation_points = p.interpolation_points;
+  o.use_risk = true;
+  o.risk_sigma = s.risk.sigma;
+  o.nonholonomic_sigma = p.nonholonomic_sigma;
+  o.max_speed_mps = s.robot.max_speed_mps;
+  o.speed_sigma = p.velocity_sigma;
+  o.linear_solver = p.linear_solver;
+  o.max_iterations = p.max_iterations;
+  return o;
+}
 
 ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& overrides) {
   ScenarioSetup setup{std::make_shared<const World>(buildWorld(scenario)), buildRobot(scenario),

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "riskplan/core/scenario.h"
+#include "riskplan/optim/trajectory_optimizer.h"
 #include "riskplan/sim/episode.h"
 #include "riskplan/sim/online_planner.h"
 
@@ -35,6 +36,11 @@ struct ScenarioOverrides {
   // the bitstar planner, which has no Ceres problem to add them to.
   std::vector<std::shared_ptr<const CostTerm>> user_terms;
 };
+
+// The scenario's planner.igpmp2, duration, risk.sigma and robot.max_speed as optimiser settings
+// (use_risk true, no user terms): the one mapping the iGPMP2 planner and the campaign's oracle
+// share.
+OptimizerSettings optimizerSettings(const Scenario& scenario, int configuration_dim);
 
 // Loads nothing: takes a checked scenario (loadScenario + validateScenario) and builds its run.
 ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& overrides = {});
