@@ -54,15 +54,8 @@ const char* const kConfigCopy = "campaign.yaml";
 const char* const kSummaryMd = "summary.md";
 const char* const kSummaryCsv = "summary.csv";
 const char* const kFigures = "figures";
-
-double percentile(std::vector<double> values, double fraction) {
-  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(values.begin(), values.end());
-  const double rank = fraction * static_cast<double>(values.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(rank));
-  const auto hi = std::min(lo + 1, values.size() - 1);
-  return values[lo] + (rank - static_cast<double>(lo)) * (values[hi] - values[lo]);
-}
+// Summary statistics of no values are NaN, written as empty cells.
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 double mean(const std::vector<double>& values) {
   if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -333,11 +326,11 @@ std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
     s.collision_rate = ran ? static_cast<double>(collision) / ran : nan;
     s.exceed_alpha_rate = ran ? static_cast<double>(exceed) / ran : nan;
     s.max_hazard_mean = mean(max_hazard);
-    s.max_hazard_p95 = percentile(max_hazard, 0.95);
+    s.max_hazard_p95 = percentile(max_hazard, 0.95, kNan);
     s.integrated_hazard_mean = mean(integrated);
     s.ratio_episodes = static_cast<int>(ratio.size());
     s.length_ratio_mean = mean(ratio);
-    s.length_ratio_median = percentile(ratio, 0.5);
+    s.length_ratio_median = percentile(ratio, 0.5, kNan);
     s.replans_mean = mean(replans);
     std::vector<double> plan_ms;
     for (const CampaignStepRow& step : steps) {
@@ -345,8 +338,8 @@ std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
         plan_ms.push_back(step.planning_time_ms);
       }
     }
-    s.plan_time_median_ms = percentile(plan_ms, 0.5);
-    s.plan_time_p95_ms = percentile(plan_ms, 0.95);
+    s.plan_time_median_ms = percentile(plan_ms, 0.5, kNan);
+    s.plan_time_p95_ms = percentile(plan_ms, 0.95, kNan);
     summary.push_back(s);
   }
   return summary;

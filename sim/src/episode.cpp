@@ -11,16 +11,6 @@ namespace riskplan {
 
 namespace {
 
-double percentile(std::vector<double> values, double fraction) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  // Nearest-rank on (n − 1)·p with linear interpolation, as numpy's default.
-  const double rank = fraction * static_cast<double>(values.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(rank));
-  const auto hi = std::min(lo + 1, values.size() - 1);
-  return values[lo] + (rank - static_cast<double>(lo)) * (values[hi] - values[lo]);
-}
-
 double maxPlanRisk(const RiskCost& risk, const std::vector<ReferenceSample>& plan, double t_now) {
   double worst = -std::numeric_limits<double>::infinity();
   for (const ReferenceSample& s : plan) {
@@ -33,6 +23,16 @@ double maxPlanRisk(const RiskCost& risk, const std::vector<ReferenceSample>& pla
 Eigen::Vector2d position(const RobotState& s) { return s.q.head<2>(); }
 
 }  // namespace
+
+double percentile(std::vector<double> values, double fraction, double if_empty) {
+  if (values.empty()) return if_empty;
+  std::sort(values.begin(), values.end());
+  // (n − 1)·p with linear interpolation between neighbours, as numpy's default.
+  const double rank = fraction * static_cast<double>(values.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(rank));
+  const auto hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (rank - static_cast<double>(lo)) * (values[hi] - values[lo]);
+}
 
 EpisodeMetrics measureExecutedPath(const World& world, const RobotModel& robot,
                                    const HazardField& hazard, double alpha,

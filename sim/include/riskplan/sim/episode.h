@@ -89,6 +89,10 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
                          const RiskCost& risk_for_metrics, double alpha, OnlinePlanner& planner,
                          const EpisodeProgress& progress = {});
 
+// The fraction-quantile (0.5 = median) of values, interpolating linearly between order
+// statistics at rank (n − 1)·fraction; if_empty when there are no values.
+double percentile(std::vector<double> values, double fraction, double if_empty = 0.0);
+
 // Metrics of an executed path (dense states) against the truth; exposed for tests and for
 // baselines that do not run the loop.
 EpisodeMetrics measureExecutedPath(const World& world, const RobotModel& robot,
