@@ -33,7 +33,11 @@ ExperimentRun runExperiment(const HazardField& hazard, BitStarObjective objectiv
                             std::uint32_t seed) {
   const World world = makeOpenWorld();
   const RobotModel robot = pointRobot();
-  auto gp = std::make_shared<GaussianProcess>(experimentHyperparameters());
+  // s_f² = 196 rather than the paper's 400: with 400 the prior CVaR of unexplored space (41.3)
+  // is above α = 30, so the safety supervisor lets the robot go nowhere it has not sensed.
+  GpHyperparameters hyper = experimentHyperparameters();
+  hyper.signal_variance = 196.0;
+  auto gp = std::make_shared<GaussianProcess>(hyper);
   const RiskCost risk(gp, experimentRiskParameters());
 
   BitStarPlannerSettings settings;
@@ -43,6 +47,7 @@ ExperimentRun runExperiment(const HazardField& hazard, BitStarObjective objectiv
   settings.sampler.seed = seed;
   // The baseline follows its first (straight) plan: replanning cannot change a shortest path.
   settings.event_trigger = objective == BitStarObjective::kRiskLineIntegral;
+  if (settings.event_trigger) settings.integral.forbidden_above = kAlpha;
   BitStarPlanner planner(world, robot, risk, kGoal, settings);
 
   EpisodeSettings episode;
@@ -51,9 +56,16 @@ ExperimentRun runExperiment(const HazardField& hazard, BitStarObjective objectiv
   episode.sensor_noise_variance = kNoiseVariance;
   episode.seed = seed;
   episode.max_steps = 400;
+  episode.supervisor.decision_period_s = settings.step_distance_m / settings.speed_mps;
   const RobotState start{0.0, kStart, Eigen::Vector2d::Zero()};
+  // The supervisor holds the risk-aware run to α by the belief; the shortest-path baseline
+  // is checked for collisions and kinematics only.
+  PlanCheckSettings check_settings;
+  check_settings.alpha = kAlpha;
+  const PlanCheck check(std::make_shared<const World>(world), robot, check_settings,
+                        settings.event_trigger ? std::make_shared<const RiskCost>(risk) : nullptr);
   ExperimentRun run;
-  run.result = runEpisode(world, robot, hazard, start, episode, gp, risk, kAlpha, planner);
+  run.result = runEpisode(world, robot, hazard, start, episode, gp, risk, kAlpha, planner, check);
   run.solves = planner.numSolves();
   return run;
 }

@@ -136,7 +136,7 @@ TEST(Cli, ReplayWritesTheRunDirectoryAndProgress) {
   const fs::path out = freshDirectory("full");
   const CliRun r = run("replay '" + kScenario + "' --out '" + out.string() + "' --no-plots");
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("step  10/50"), std::string::npos) << "progress lines";
+  EXPECT_NE(r.output.find("step  10 (planned 50)"), std::string::npos) << "progress lines";
   for (const char* file : {"metrics.json", "timing.json", "run.json", "executed.csv", "samples.csv",
                            "steps.csv", "triggers.csv", "fields/grid.json", "fields/true_hazard.csv",
                            "fields/sdf.csv", "fields/belief_step_0000.csv", "plans/plan_step_0000.csv",

@@ -372,7 +372,7 @@ void Parser::parseRoot(const YAML::Node& root, const fs::path& directory) {
   const Section top = section(
       root, "",
       {"name", "description", "seed", "world", "map", "robot", "start", "goal", "goal_tolerance",
-       "duration", "hazard", "sensor", "gp", "risk", "planner", "outputs", "expect"});
+       "duration", "mission_time_limit", "hazard", "sensor", "gp", "risk", "planner", "outputs", "expect"});
   if (!top.read("name", &scenario_.name)) {
     scenario_.name = fs::path(scenario_.file).stem().string();
   }
@@ -385,6 +385,10 @@ void Parser::parseRoot(const YAML::Node& root, const fs::path& directory) {
   parsePose(top, "goal", &scenario_.goal);
   top.read("goal_tolerance", &scenario_.goal_tolerance);
   top.read("duration", &scenario_.duration_s);
+  double mission_time_limit = 0.0;
+  if (top.read("mission_time_limit", &mission_time_limit)) {
+    scenario_.mission_time_limit_s = mission_time_limit;
+  }
   parseHazard(top);
   if (top.has("sensor")) {
     const Section sensor = section(top.get("sensor"), "sensor", {"noise_variance", "spacing"});
@@ -504,7 +508,8 @@ void Parser::parseRobot(const Section& root) {
   if (!root.has("robot")) return;
   ScenarioRobot& robot = scenario_.robot;
   const Section section_robot =
-      section(root.get("robot"), "robot", {"type", "spheres", "max_speed"});
+      section(root.get("robot"), "robot",
+              {"type", "spheres", "max_speed", "nominal_speed", "max_turn_rate", "max_deceleration"});
   if (section_robot.has("type")) {
     robot.type = parseName(section_robot.get("type"), section_robot.path("type"), parseRobotType);
   }
@@ -522,16 +527,28 @@ void Parser::parseRobot(const Section& root) {
   }
   double max_speed = 0.0;
   if (section_robot.read("max_speed", &max_speed)) robot.max_speed_mps = max_speed;
+  double nominal_speed = 0.0;
+  if (section_robot.read("nominal_speed", &nominal_speed)) robot.nominal_speed_mps = nominal_speed;
+  section_robot.read("max_turn_rate", &robot.max_turn_rate_radps);
+  section_robot.read("max_deceleration", &robot.max_deceleration_mps2);
 }
 
 void Parser::parsePose(const Section& root, const std::string& key, ScenarioPose* pose) {
-  const Section section_pose = section(root.require(key), key, {"position", "heading"});
+  const Section section_pose =
+      section(root.require(key), key,
+              key == "goal" ? std::vector<std::string>{"position", "heading", "heading_tolerance"}
+                            : std::vector<std::string>{"position", "heading"});
   section_pose.readRequired("position", &pose->position);
   if (section_pose.has("heading") && scenario_.robot.type != RobotType::kCar) {
     fail(section_pose.path("heading"),
          "only a car has a heading (robot.type is " + toString(scenario_.robot.type) + ")");
   }
   section_pose.read("heading", &pose->heading_rad);
+  if (section_pose.has("heading_tolerance") && scenario_.robot.type != RobotType::kCar) {
+    fail(section_pose.path("heading_tolerance"),
+         "only a car has a heading (robot.type is " + toString(scenario_.robot.type) + ")");
+  }
+  section_pose.read("heading_tolerance", &scenario_.goal_heading_tolerance);
 }
 
 void Parser::parseHazard(const Section& root) {
@@ -573,7 +590,8 @@ void Parser::parseRisk(const Section& root) {
   ScenarioRisk& risk = scenario_.risk;
   const Section section_risk =
       section(root.get("risk"), "risk",
-              {"enabled", "metric", "beta", "alpha", "gamma", "gradient", "sigma"});
+              {"enabled", "metric", "beta", "alpha", "alpha_plan", "gamma", "gradient", "sigma",
+               "check"});
   section_risk.read("enabled", &risk.enabled);
   if (section_risk.has("metric")) {
     risk.cost.metric =
@@ -588,6 +606,12 @@ void Parser::parseRisk(const Section& root) {
         {{"exact", RiskGradientForm::kExact}, {"conservative", RiskGradientForm::kConservative}});
   }
   section_risk.read("sigma", &risk.sigma);
+  double alpha_plan = 0.0;
+  if (section_risk.read("alpha_plan", &alpha_plan)) risk.alpha_plan = alpha_plan;
+  if (section_risk.has("check")) {
+    risk.check_whole_plan = choice<bool>(section_risk.get("check"), section_risk.path("check"),
+                                         {{"whole_plan", true}, {"execution", false}});
+  }
 }
 
 void Parser::parsePlanner(const Section& root) {
@@ -785,6 +809,16 @@ void Checker::checkRobotAndPoses() const {
     finite(robot.spheres[i].offset, path + ".offset");
   }
   if (robot.max_speed_mps) positive(*robot.max_speed_mps, "robot.max_speed");
+  if (robot.nominal_speed_mps) positive(*robot.nominal_speed_mps, "robot.nominal_speed");
+  positive(robot.max_turn_rate_radps, "robot.max_turn_rate");
+  positive(robot.max_deceleration_mps2, "robot.max_deceleration");
+  positive(scenario_.goal_heading_tolerance, "goal.heading_tolerance");
+  if (scenario_.mission_time_limit_s) {
+    positive(*scenario_.mission_time_limit_s, "mission_time_limit");
+    require(*scenario_.mission_time_limit_s >= scenario_.duration_s, "mission_time_limit",
+            "must be at least duration = " + formatNumber(scenario_.duration_s) + ", got " +
+                formatNumber(*scenario_.mission_time_limit_s));
+  }
   for (const auto& [key, pose] :
        {std::pair<std::string, const ScenarioPose*>{"start", &scenario_.start},
         {"goal", &scenario_.goal}}) {
@@ -827,6 +861,12 @@ void Checker::checkRisk() const {
   finite(risk.cost.beta, "risk.beta");
   inRange(risk.cost.beta, 0.0, 1.0, true, "risk.beta", "(0, 1)");
   positive(risk.cost.alpha, "risk.alpha");
+  if (risk.alpha_plan) {
+    positive(*risk.alpha_plan, "risk.alpha_plan");
+    require(*risk.alpha_plan <= risk.cost.alpha, "risk.alpha_plan",
+            "must not exceed risk.alpha = " + formatNumber(risk.cost.alpha) + ", got " +
+                formatNumber(*risk.alpha_plan));
+  }
   positive(risk.cost.gamma, "risk.gamma");
   positive(risk.sigma, "risk.sigma");
 }
@@ -961,9 +1001,7 @@ World buildWorld(const Scenario& scenario) {
                      static_cast<int>(cellsToCover(extent.x(), w.resolution)),
                      static_cast<int>(cellsToCover(extent.y(), w.resolution)));
   }
-  World world = makeWorld(std::move(grid));
-  world.bounds = w.bounds;
-  return world;
+  return makeWorld(std::move(grid), w.bounds);
 }
 
 RobotModel buildRobot(const Scenario& scenario) {

@@ -162,6 +162,32 @@ SignedDistanceField SignedDistanceField::fromOccupancy(const OccupancyGrid& grid
   return SignedDistanceField(grid.origin(), res, w, h, std::move(values));
 }
 
+SignedDistanceField SignedDistanceField::withBoundaryWalls(const Eigen::Vector2d& min,
+                                                           const Eigen::Vector2d& max) const {
+  if (values_.empty()) {
+    throw std::invalid_argument("SignedDistanceField::withBoundaryWalls: empty field");
+  }
+  if (!min.allFinite() || !max.allFinite() || !(max.array() > min.array()).all()) {
+    throw std::invalid_argument("SignedDistanceField::withBoundaryWalls: box max must exceed min");
+  }
+  std::vector<double> values = values_;
+  for (int iy = 0; iy < height_; ++iy) {
+    for (int ix = 0; ix < width_; ++ix) {
+      const Eigen::Vector2d c = origin_ + resolution_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+      // Inside: distance to the nearest side. Outside: minus the distance to the box.
+      const Eigen::Vector2d below = min - c;  // > 0 along an axis where c is under min
+      const Eigen::Vector2d above = c - max;  // > 0 where c is over max
+      const Eigen::Vector2d outside = below.cwiseMax(above).cwiseMax(0.0);
+      const double wall = outside.squaredNorm() > 0.0
+                              ? -outside.norm()
+                              : std::min((c - min).minCoeff(), (max - c).minCoeff());
+      double& v = values[static_cast<std::size_t>(iy) * width_ + ix];
+      v = std::min(v, wall);
+    }
+  }
+  return SignedDistanceField(origin_, resolution_, width_, height_, std::move(values));
+}
+
 double SignedDistanceField::distance(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) const {
   if (values_.empty()) {
     throw std::logic_error("SignedDistanceField::distance called on an empty field");

@@ -26,12 +26,17 @@ hazard:
 sensor:
   noise_variance: 0.5
 gp:
-  signal_variance: 400
+  # 196 rather than the paper's 400: with 400 the prior CVaR of unexplored space (41.3) is
+  # above alpha, and the safety supervisor then lets the robot go nowhere it has not sensed.
+  signal_variance: 196
   length_scale: 1.0
 risk:
   metric: cvar
   beta: 0.05
   alpha: 30
+  # BIT* plans once per trigger and its plan rides just under the contour it saw then; the
+  # supervisor holds the next move and the stopping distance to alpha, not the far plan.
+  check: execution
   gamma: 0.1
 planner:
   type: bitstar

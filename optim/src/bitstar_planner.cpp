@@ -308,6 +308,7 @@ PlanUpdate BitStarPlanner::replan(const RobotState& state, const char* what) {
   }
   update.plan_usable = plan_usable_;
   update.plan = plan_;
+  update.plan_cost = plan_cost_;
   return update;
 }
 
@@ -339,6 +340,26 @@ PlanUpdate BitStarPlanner::update(const RobotState& state) {
   }
   update.plan_usable = plan_usable_;
   update.plan = plan_;
+  return update;
+}
+
+PlanUpdate BitStarPlanner::repair(const RobotState& state, const PlanAcceptor& accept) {
+  const std::vector<ReferenceSample> previous_plan = plan_;
+  const std::vector<Eigen::Vector2d> previous_path = plan_path_;
+  const double previous_cost = plan_cost_;
+  PlanUpdate update = replan(state, "repair");
+  if (update.replanned && accept(update.plan)) {
+    update.note = "repaired (a new BIT* solve)";
+    return update;
+  }
+  if (update.replanned) {  // refused: the previous plan stays the planner's
+    plan_ = previous_plan;
+    plan_path_ = previous_path;
+    plan_cost_ = previous_cost;
+    update.note = "repair failed: the new BIT* plan does not pass the plan check";
+  }
+  update.plan_usable = false;
+  update.replanned = true;
   return update;
 }
 

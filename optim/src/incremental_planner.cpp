@@ -41,13 +41,15 @@ IncrementalGpmp2Planner::IncrementalGpmp2Planner(std::shared_ptr<const World> wo
   }
 }
 
-Eigen::VectorXd IncrementalGpmp2Planner::heldState(const RobotState& state, int index) const {
+Eigen::VectorXd IncrementalGpmp2Planner::heldState(const RobotState& state, int index,
+                                                   const Trajectory* on) const {
+  const Trajectory& branch = on != nullptr ? *on : plan_;
   const int d = optimizer_.robot().configurationDim();
   Eigen::VectorXd x(2 * d);
   x << state.q, state.q_dot;
-  if (d == 3) {
+  if (d == 3 && branch.numStates() > index) {
     // The trajectory's θ is unwrapped; keep the executed heading on the plan's branch.
-    const double planned = plan_.q(index)[2];
+    const double planned = branch.q(index)[2];
     x[2] += kTwoPi * std::round((planned - x[2]) / kTwoPi);
   }
   return x;
@@ -71,10 +73,14 @@ std::vector<ReferenceSample> IncrementalGpmp2Planner::reference() const {
 }
 
 PlanReport IncrementalGpmp2Planner::checkRemaining(const Trajectory& trajectory) const {
-  const int remaining = trajectory.numIntervals() - current_;
+  return checkRemainingOf(trajectory, current_);
+}
+
+PlanReport IncrementalGpmp2Planner::checkRemainingOf(const Trajectory& trajectory, int from) const {
+  const int remaining = trajectory.numIntervals() - from;
   if (remaining <= 0) return optimizer_.evaluatePlan(trajectory);
   Trajectory tail(trajectory.configurationDim(), remaining, trajectory.dt());
-  for (int i = 0; i <= remaining; ++i) tail.setState(i, trajectory.x(current_ + i));
+  for (int i = 0; i <= remaining; ++i) tail.setState(i, trajectory.x(from + i));
   return optimizer_.evaluatePlan(tail);
 }
 
@@ -91,6 +97,8 @@ PlanUpdate IncrementalGpmp2Planner::start(const RobotState& state) {
   }());
   last_result_ = optimizer_.optimize(initial, 1);
   plan_ = last_result_.trajectory;
+  PlanUpdate extended;
+  if (last_result_.report.solution_usable) extendIfLate(state, &extended);
   const PlanReport check = checkRemaining(plan_);
 
   PlanUpdate update;
@@ -104,6 +112,120 @@ PlanUpdate IncrementalGpmp2Planner::start(const RobotState& state) {
                   std::to_string(check.min_clearance_m) + " m)";
   }
   update.plan = reference();
+  update.planning_time_s = secondsSince(started);
+  return update;
+}
+
+double IncrementalGpmp2Planner::nominalSpeed() const {
+  if (settings_.nominal_speed_mps > 0.0) return settings_.nominal_speed_mps;
+  const OptimizerSettings& o = optimizer_.settings();
+  return o.max_speed_mps.value_or(0.0);
+}
+
+std::vector<Eigen::VectorXd> IncrementalGpmp2Planner::remainingWaypoints() const {
+  std::vector<Eigen::VectorXd> waypoints;
+  for (int i = current_ + 1; i <= plan_.numIntervals(); ++i) waypoints.push_back(plan_.q(i));
+  return waypoints;
+}
+
+Trajectory IncrementalGpmp2Planner::retimed(const RobotState& state,
+                                            std::vector<Eigen::VectorXd> waypoints) const {
+  const double dt = plan_.numStates() > 0 ? plan_.dt()
+                                          : optimizer_.settings().total_time_s /
+                                                optimizer_.settings().num_intervals;
+  waypoints.insert(waypoints.begin(), state.q);
+  if (waypoints.size() < 2 || (waypoints.back() - goal_q_).norm() > 0.0) waypoints.push_back(goal_q_);
+  double length = 0.0;
+  for (std::size_t i = 1; i < waypoints.size(); ++i) {
+    length += (waypoints[i].head<2>() - waypoints[i - 1].head<2>()).norm();
+  }
+  const double speed = nominalSpeed();
+  int intervals = speed > 0.0 ? static_cast<int>(std::ceil(length / (speed * dt)))
+                              : optimizer_.settings().num_intervals;
+  const int cap = static_cast<int>(std::floor((settings_.mission_end_s - state.t) / dt + 1e-9));
+  intervals = std::max(2, std::min(intervals, cap));
+  Trajectory trajectory = polylineTrajectory(waypoints, intervals, intervals * dt);
+  trajectory.setState(0, heldState(state, 0, &trajectory));
+  return trajectory;
+}
+
+void IncrementalGpmp2Planner::adopt(const RobotState& state, OptimizationResult result) {
+  plan_ = result.trajectory;
+  last_result_ = std::move(result);
+  start_time_ = state.t;
+  current_ = 0;
+}
+
+void IncrementalGpmp2Planner::extendIfLate(const RobotState& state, PlanUpdate* update) {
+  const double speed = nominalSpeed();
+  if (!(settings_.nominal_speed_mps > 0.0) || !(speed > 0.0)) return;
+  const int remaining = plan_.numIntervals() - current_;
+  if (remaining < 1) return;
+  double length = 0.0;
+  const Trajectory dense = densify(plan_, 4);
+  for (int i = current_ * 5 + 1; i < dense.numStates(); ++i) {
+    length += (dense.q(i).head<2>() - dense.q(i - 1).head<2>()).norm();
+  }
+  const double time_left = remaining * plan_.dt();
+  const double end = start_time_ + plan_.totalTime();
+  if (length <= settings_.extend_ratio * speed * time_left || end >= settings_.mission_end_s - 1e-9) {
+    return;
+  }
+  OptimizationResult result = optimizer_.optimize(retimed(state, remainingWaypoints()), 1);
+  if (!result.report.solution_usable) return;
+  const PlanReport check = checkRemainingOf(result.trajectory, 0);
+  if (!check.collision_free) return;
+  const int added = result.trajectory.numIntervals() - remaining;
+  adopt(state, std::move(result));
+  if (update != nullptr) {
+    update->note = "horizon re-timed at the nominal speed (" + std::string(added >= 0 ? "+" : "") +
+                   std::to_string(added) + " intervals)";
+  }
+}
+
+PlanUpdate IncrementalGpmp2Planner::repair(const RobotState& state, const PlanAcceptor& accept) {
+  const auto started = std::chrono::steady_clock::now();
+  std::vector<Trajectory> initial;
+  if (plan_.numStates() > 0 && current_ < plan_.numIntervals()) {
+    initial.push_back(retimed(state, remainingWaypoints()));
+  }
+  const Trajectory line = retimed(state, {});
+  initial.push_back(line);
+  for (double offset : settings_.repair_offsets_m) {
+    Trajectory bent = straightLineTrajectory(state.q, goal_q_, line.numIntervals(),
+                                             line.totalTime(), offset);
+    bent.setState(0, line.x(0));
+    initial.push_back(std::move(bent));
+  }
+  PlanUpdate update;
+  update.replanned = true;
+  update.plan_usable = false;
+  std::string last_reason = "no initialisation gave a usable solution";
+  const Trajectory previous = plan_;
+  const int previous_current = current_;
+  const double previous_start = start_time_;
+  for (std::size_t k = 0; k < initial.size(); ++k) {
+    OptimizationResult result = optimizer_.optimize(initial[k], 1);
+    update.solver_iterations += result.report.iterations;
+    if (!result.report.solution_usable) continue;
+    // Tentatively adopt to build the reference the acceptor judges; restore on refusal.
+    adopt(state, std::move(result));
+    std::vector<ReferenceSample> candidate = reference();
+    if (accept(candidate)) {
+      update.plan_usable = true;
+      update.note = "repaired (initialisation " + std::to_string(k + 1) + " of " +
+                    std::to_string(initial.size()) + ")";
+      update.plan = std::move(candidate);
+      update.planning_time_s = secondsSince(started);
+      return update;
+    }
+    last_reason = "no initialisation passed the plan check";
+    plan_ = previous;
+    current_ = previous_current;
+    start_time_ = previous_start;
+  }
+  update.note = "repair failed: " + last_reason;
+  update.plan = plan_.numStates() > 0 ? reference() : std::vector<ReferenceSample>{};
   update.planning_time_s = secondsSince(started);
   return update;
 }
@@ -140,6 +262,7 @@ PlanUpdate IncrementalGpmp2Planner::update(const RobotState& state) {
   if (result.report.solution_usable && check.collision_free) {
     plan_ = result.trajectory;
     last_result_ = std::move(result);
+    extendIfLate(state, &update);
   } else {
     // Keep the last good plan, with the executed state written in so the held part is true.
     update.note = result.report.solution_usable

@@ -119,10 +119,18 @@ double RiskLineIntegral::gridRisk(const Eigen::Vector2d& x) const {
 
 double RiskLineIntegral::stateCost(const Eigen::Vector2d& x) const {
   evaluations_.fetch_add(1, std::memory_order_relaxed);
-  if (grid_) return costFromRisk(gridRisk(x));
+  if (grid_) {
+    const double r = gridRisk(x);
+    if (settings_.forbidden_above && r > *settings_.forbidden_above) return kForbiddenRiskCost;
+    return costFromRisk(r);
+  }
   exact_evaluations_.fetch_add(1, std::memory_order_relaxed);
   if (settings_.field) return settings_.field(x);
-  return cost_.evaluate(x, false).cost;
+  const RiskCostValue value = cost_.evaluate(x, false);
+  if (settings_.forbidden_above && value.risk > *settings_.forbidden_above) {
+    return kForbiddenRiskCost;
+  }
+  return value.cost;
 }
 
 double RiskLineIntegral::motionCost(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {

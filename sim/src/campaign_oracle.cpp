@@ -297,6 +297,14 @@ class OraclePlanner : public OnlinePlanner {
     return kept;
   }
 
+  // The oracle plans once, on the truth: there is nothing else to try.
+  PlanUpdate repair(const RobotState& /*state*/, const PlanAcceptor& /*accept*/) override {
+    PlanUpdate none;
+    none.plan_usable = false;
+    none.note = "the oracle does not replan";
+    return none;
+  }
+
   double nextMoveEndTime(const RobotState& state) const override {
     const double k = std::floor((state.t - start_time_) / dt_s_ + 1e-6);
     return start_time_ + (k + 1.0) * dt_s_;
@@ -380,8 +388,14 @@ EpisodeResult runOracleEpisode(const Scenario& scenario, const OracleSettings& s
   OraclePlanner planner(world, robot, optimizerSettings(scenario, robot.configurationDim()), truth,
                         hazard, toConfiguration(scenario.goal, robot.type()),
                         scenario.risk.cost.alpha, settings.grid_resolution_m);
+  // The supervisor judges the oracle's plan on the truth it planned on (r = E[g] of the truth
+  // GP, bounded by α), with the same collision and kinematic tests as every planner.
+  RiskCostParameters truth_check = truth_cost;
+  truth_check.alpha = scenario.risk.cost.alpha;
+  const PlanCheck check(world, robot, planCheckSettings(scenario),
+                        std::make_shared<const RiskCost>(truth->gpHandle(), truth_check));
   return runEpisode(*setup.world, setup.robot, setup.hazard, setup.start, episode, setup.gp,
-                    *setup.risk, scenario.risk.cost.alpha, planner);
+                    *setup.risk, scenario.risk.cost.alpha, planner, check);
 }
 
 }  // namespace riskplan

@@ -69,20 +69,177 @@ EpisodeMetrics measureExecutedPath(const World& world, const RobotModel& robot,
   return m;
 }
 
+const char* toString(StepStatus status) {
+  switch (status) {
+    case StepStatus::kAccepted: return "accepted";
+    case StepStatus::kRepaired: return "repaired";
+    case StepStatus::kStopped: return "stopped";
+    case StepStatus::kHolding: return "holding";
+    case StepStatus::kRetreating: return "retreating";
+    case StepStatus::kInfeasible: return "infeasible";
+    case StepStatus::kGoal: return "goal";
+  }
+  return "?";
+}
+
+bool beliefAdmitsPath(const World& world, const RiskCost& risk, double alpha, double clearance_m,
+                      const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+                      double resolution_m) {
+  const Eigen::Vector2d extent = world.bounds.max - world.bounds.min;
+  const int w = std::max(1, static_cast<int>(std::ceil(extent.x() / resolution_m)));
+  const int h = std::max(1, static_cast<int>(std::ceil(extent.y() / resolution_m)));
+  auto cellOf = [&](const Eigen::Vector2d& p) {
+    const int ix = std::clamp(static_cast<int>((p.x() - world.bounds.min.x()) / resolution_m), 0, w - 1);
+    const int iy = std::clamp(static_cast<int>((p.y() - world.bounds.min.y()) / resolution_m), 0, h - 1);
+    return iy * w + ix;
+  };
+  const int source = cellOf(start), target = cellOf(goal);
+  // 0 unknown, 1 free, 2 blocked; evaluated lazily (a GP query per visited cell only).
+  std::vector<unsigned char> state(static_cast<std::size_t>(w) * h, 0);
+  auto free = [&](int c) {
+    if (c == source || c == target) return true;
+    if (state[c] == 0) {
+      const Eigen::Vector2d p =
+          world.bounds.min + resolution_m * Eigen::Vector2d(c % w + 0.5, c / w + 0.5);
+      state[c] = world.sdf.distance(p) >= clearance_m && risk.risk(p) <= alpha ? 1 : 2;
+    }
+    return state[c] == 1;
+  };
+  std::vector<int> queue{source};
+  std::vector<bool> seen(state.size(), false);
+  seen[source] = true;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int c = queue[head];
+    if (c == target) return true;
+    const int x = c % w, y = c / w;
+    const int neighbours[4][2] = {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}};
+    for (const auto& n : neighbours) {
+      if (n[0] < 0 || n[0] >= w || n[1] < 0 || n[1] >= h) continue;
+      const int next = n[1] * w + n[0];
+      if (seen[next] || !free(next)) continue;
+      seen[next] = true;
+      queue.push_back(next);
+    }
+  }
+  return false;
+}
+
+namespace {
+
+// Braking to rest along plan from the robot's state at deceleration a: arc length
+// s(τ) = v τ − a τ²/2 for τ ≤ v/a, then held; headings from the plan.
+std::vector<ReferenceSample> brakingReference(const std::vector<ReferenceSample>& plan,
+                                              const RobotState& now, double deceleration) {
+  const double v = now.q_dot.head<2>().norm();
+  std::vector<ReferenceSample> path;  // the plan's geometry from the robot on
+  path.push_back({now.t, now.q, now.q_dot});
+  for (const ReferenceSample& s : plan) {
+    if (s.t > now.t + 1e-9) path.push_back(s);
+  }
+  std::vector<double> arc{0.0};
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    arc.push_back(arc.back() + (path[i].q.head<2>() - path[i - 1].q.head<2>()).norm());
+  }
+  const double stop_time = v > 1e-9 ? v / deceleration : 0.0;
+  const int pieces = std::max(1, static_cast<int>(std::ceil(stop_time / 0.02)));
+  std::vector<ReferenceSample> out;
+  std::size_t segment = 1;
+  for (int k = 0; k <= pieces; ++k) {
+    const double tau = stop_time * k / pieces;
+    const double s = std::min(v * tau - 0.5 * deceleration * tau * tau, arc.back());
+    const double speed = std::max(0.0, v - deceleration * tau);
+    while (segment + 1 < arc.size() && arc[segment] < s) ++segment;
+    ReferenceSample r;
+    r.t = now.t + tau;
+    if (path.size() < 2) {
+      r.q = now.q;
+      r.q_dot = Eigen::VectorXd::Zero(now.q.size());
+    } else {
+      const double span = arc[segment] - arc[segment - 1];
+      const double f = span > 0.0 ? std::clamp((s - arc[segment - 1]) / span, 0.0, 1.0) : 1.0;
+      r.q = (1.0 - f) * path[segment - 1].q + f * path[segment].q;
+      const Eigen::Vector2d tangent = path[segment].q.head<2>() - path[segment - 1].q.head<2>();
+      r.q_dot = Eigen::VectorXd::Zero(now.q.size());
+      if (tangent.norm() > 0.0) r.q_dot.head<2>() = speed * tangent.normalized();
+    }
+    out.push_back(std::move(r));
+  }
+  out.back().q_dot.setZero();
+  return out;
+}
+
+std::vector<ReferenceSample> holdReference(const RobotState& now, double until) {
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(now.q.size());
+  return {{now.t, now.q, zero}, {until, now.q, zero}};
+}
+
+// Back along the executed states from index `from` for up to distance_m at speed: positions
+// and headings of the executed path in reverse, the velocity along the backward direction (a
+// car reverses: its heading stays that of the forward pass). *reached_index receives the
+// index of the executed state the retreat ends at.
+std::vector<ReferenceSample> retreatReference(const std::vector<RobotState>& executed,
+                                              std::size_t from, const RobotState& now,
+                                              double distance_m, double speed,
+                                              std::size_t* reached_index) {
+  std::vector<ReferenceSample> out;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(now.q.size());
+  out.push_back({now.t, now.q, zero});
+  double travelled = 0.0;
+  Eigen::Vector2d last = now.q.head<2>();
+  std::size_t i = from;
+  *reached_index = from;
+  while (i > 0 && travelled < distance_m) {
+    --i;
+    const Eigen::Vector2d p = executed[i].q.head<2>();
+    const double step = (p - last).norm();
+    if (step < 0.02) continue;  // resample the executed path at ≥ 2 cm
+    travelled += step;
+    ReferenceSample r;
+    r.t = out.back().t + step / speed;
+    r.q = executed[i].q;
+    if (r.q.size() == 3) {  // keep the heading on the branch of the previous sample
+      const double previous = out.back().q[2];
+      r.q[2] += 6.283185307179586 * std::round((previous - r.q[2]) / 6.283185307179586);
+    }
+    r.q_dot = zero;
+    r.q_dot.head<2>() = speed * (p - last) / step;
+    out.back().q_dot.head<2>() = r.q_dot.head<2>();
+    out.push_back(std::move(r));
+    last = p;
+    *reached_index = i;
+  }
+  out.back().q_dot.setZero();
+  if (out.size() >= 2 && now.q.size() == 3) {
+    for (std::size_t k = 0; k + 1 < out.size(); ++k) {
+      const double dt = out[k + 1].t - out[k].t;
+      out[k].q_dot[2] = dt > 0.0 ? (out[k + 1].q[2] - out[k].q[2]) / dt : 0.0;
+    }
+  }
+  return out;
+}
+
+double wrappedDifference(double a, double b) {
+  return std::remainder(a - b, 6.283185307179586);
+}
+
+}  // namespace
+
 EpisodeResult runEpisode(const World& world, const RobotModel& robot, const HazardField& hazard,
                          const RobotState& start, const EpisodeSettings& settings,
                          const std::shared_ptr<GaussianProcess>& gp,
                          const RiskCost& risk_for_metrics, double alpha, OnlinePlanner& planner,
-                         const EpisodeProgress& progress) {
+                         const PlanCheck& check, const EpisodeProgress& progress) {
   if (!gp) throw std::invalid_argument("runEpisode: null GP");
   if (settings.sample_spacing_m < 0.0) {
     throw std::invalid_argument("runEpisode: sample spacing must be non-negative");
   }
+  const SupervisorSettings& sup = settings.supervisor;
   EpisodeResult result;
   HazardSensor sensor(hazard, settings.sensor_noise_variance, settings.seed);
   RobotSimulator simulator(robot.type(), settings.simulator);
   simulator.reset(start);
   result.executed.push_back(start);
+  const double mission_end = start.t + settings.mission_time_limit_s;
 
   auto takeSample = [&](const RobotState& s, int step) {
     const Eigen::Vector2d p = position(s);
@@ -100,32 +257,163 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     }
   };
 
-  auto record = [&](int step, const RobotState& s, PlanUpdate update, double tracking_error) {
+  auto atGoal = [&](const RobotState& s) {
+    if ((position(s) - settings.goal).norm() > settings.goal_tolerance_m) return false;
+    if (s.q.size() == 3 &&
+        std::abs(wrappedDifference(s.q[2], settings.goal_heading_rad)) >
+            settings.goal_heading_tolerance_rad) {
+      return false;
+    }
+    return s.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps;
+  };
+
+  // The supervisor's state: what the robot executes, and how it got there.
+  std::vector<ReferenceSample> executing;
+  int hold_count = 0;
+  double retreated_m = 0.0;
+  std::size_t retreat_from = 0;  // executed index the retreat continues from
+  bool finished = false;
+
+  auto acceptor = [&](const RobotState& s) {
+    return [&check, s, &sup](const std::vector<ReferenceSample>& plan) {
+      return check.check(plan, s.t, s.t + sup.decision_period_s).accepted;
+    };
+  };
+
+  // Decides what the robot does after the proposal made at state s; fills the record.
+  auto decide = [&](StepRecord& r, const RobotState& s, StepStatus previous) {
+    const bool moving_on = previous == StepStatus::kAccepted || previous == StepStatus::kRepaired;
+    if (moving_on && !r.update.plan.empty()) {
+      const PlanVerdict verdict =
+          check.check(r.update.plan, s.t, std::min(planner.nextMoveEndTime(s), r.update.plan.back().t));
+      if (verdict.accepted) {
+        r.status = StepStatus::kAccepted;
+        r.executed_plan_risk = verdict.max_risk_execution;
+        executing = r.update.plan;
+        return;
+      }
+      r.rejected_by = verdict.failed;
+      r.rejection = verdict.reason;
+    } else if (moving_on) {
+      r.rejected_by = PlanTest::kMalformed;
+      r.rejection = r.update.note.empty() ? "the planner returned no plan" : r.update.note;
+    }
+    // Repair from here.
+    PlanUpdate repaired = planner.repair(s, acceptor(s));
+    r.update.planning_time_s += repaired.planning_time_s;
+    r.update.solver_iterations += repaired.solver_iterations;
+    if (repaired.plan_usable && !repaired.plan.empty()) {
+      const PlanVerdict verdict = check.check(repaired.plan, s.t, s.t + sup.decision_period_s);
+      r.update.plan = std::move(repaired.plan);
+      r.update.note = repaired.note;
+      r.update.replanned = true;
+      r.status = StepStatus::kRepaired;
+      r.executed_plan_risk = verdict.max_risk_execution;
+      executing = r.update.plan;
+      hold_count = 0;
+      retreated_m = 0.0;
+      return;
+    }
+    r.update.note = r.rejection.empty() ? repaired.note : r.rejection + "; " + repaired.note;
+    const bool at_rest = s.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps;
+    if (moving_on && !at_rest) {
+      r.status = StepStatus::kStopped;
+      executing = brakingReference(executing.empty() ? r.update.plan : executing, s,
+                                   check.settings().brake_deceleration_mps2);
+      retreat_from = result.executed.size() - 1;
+      return;
+    }
+    if (moving_on || previous == StepStatus::kStopped) retreat_from = result.executed.size() - 1;
+    // At rest (or retreating) and nothing passes: does the belief still admit a path?
+    if (!beliefAdmitsPath(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
+                          robot.boundingRadius(), position(s), settings.goal,
+                          sup.feasibility_resolution_m)) {
+      r.status = StepStatus::kInfeasible;
+      result.metrics.verdict_reason = "no path under alpha by the belief";
+      finished = true;
+      return;
+    }
+    if (hold_count < sup.hold_decisions &&
+        (previous != StepStatus::kRetreating)) {
+      ++hold_count;
+      r.status = StepStatus::kHolding;
+      executing = holdReference(s, s.t + sup.decision_period_s);
+      return;
+    }
+    if (retreated_m >= sup.max_retreat_m || retreat_from == 0) {
+      r.status = StepStatus::kInfeasible;
+      result.metrics.verdict_reason =
+          "no plan under alpha passes the plan check from anywhere the robot retreated to";
+      finished = true;
+      return;
+    }
+    std::size_t reached = retreat_from;
+    executing = retreatReference(result.executed, retreat_from, s, sup.retreat_step_m,
+                                 sup.retreat_speed_mps, &reached);
+    for (std::size_t k = 1; k < executing.size(); ++k) {
+      retreated_m += (executing[k].q.head<2>() - executing[k - 1].q.head<2>()).norm();
+    }
+    retreat_from = reached;
+    r.status = StepStatus::kRetreating;
+  };
+  auto makeRecord = [&](int step, const RobotState& s, PlanUpdate update, double tracking_error) {
     StepRecord r;
     r.step = step;
     r.state = s;
     r.num_samples = gp->numSamples();
     r.true_hazard = hazard.value(position(s));
-    r.max_plan_risk = maxPlanRisk(risk_for_metrics, update.plan, s.t);
     r.tracking_error_m = tracking_error;
     r.update = std::move(update);
+    return r;
+  };
+  auto push = [&](StepRecord r) {
+    r.max_plan_risk = executing.empty() ? 0.0 : maxPlanRisk(risk_for_metrics, executing, r.state.t);
+    r.executing = executing;
     result.steps.push_back(std::move(r));
     if (progress) progress(result.steps.back());
   };
 
   takeSample(start, 0);
-  record(0, start, planner.start(start), 0.0);
+  {
+    StepRecord first = makeRecord(0, start, planner.start(start), 0.0);
+    decide(first, start, StepStatus::kAccepted);
+    push(std::move(first));
+  }
 
   double distance_since_sample = 0.0;
-  for (int step = 1; step <= settings.max_steps; ++step) {
-    const std::vector<ReferenceSample>& plan = result.steps.back().update.plan;
-    if (plan.empty()) break;
-    const RobotState& now = simulator.state();
-    if (now.t >= plan.back().t - 1e-9) break;  // the plan is finished
-    const double t_end = std::min(planner.nextMoveEndTime(now), plan.back().t);
-    if (!(t_end > now.t)) break;
+  for (int step = 1; step <= settings.max_steps && !finished; ++step) {
+    const RobotState now = simulator.state();
+    if (atGoal(now)) {
+      result.metrics.verdict = "goal";
+      break;
+    }
+    if (now.t >= mission_end - 1e-9) {
+      result.metrics.verdict = "time_limit";
+      break;
+    }
+    const StepStatus previous = result.steps.back().status;
+    const bool following = previous == StepStatus::kAccepted || previous == StepStatus::kRepaired;
+    if (following && now.t >= executing.back().t - 1e-9) {
+      // The plan is finished short of the goal (position, heading or speed): a final approach.
+      StepRecord r = makeRecord(step, now, PlanUpdate{}, 0.0);
+      decide(r, now, StepStatus::kHolding);
+      push(std::move(r));
+      if (result.steps.back().status == StepStatus::kHolding) {
+        // Nothing to approach with: hold for one decision period (time must advance).
+      } else {
+        continue;
+      }
+    }
+    const bool follow_now = result.steps.back().status == StepStatus::kAccepted ||
+                            result.steps.back().status == StepStatus::kRepaired;
+    const double planner_end = follow_now ? planner.nextMoveEndTime(now) : 0.0;
+    double t_end = follow_now ? std::min(planner_end, executing.back().t)
+                              : now.t + sup.decision_period_s;
+    t_end = std::min(t_end, mission_end);
+    if (!(t_end > now.t + 1e-9)) t_end = now.t + sup.decision_period_s;
 
-    const std::vector<RobotState> visited = simulator.track(plan, t_end);
+    const std::vector<ReferenceSample> tracked = executing;
+    const std::vector<RobotState> visited = simulator.track(tracked, t_end);
     for (const RobotState& s : visited) {
       distance_since_sample += (position(s) - position(result.executed.back())).norm();
       result.executed.push_back(s);
@@ -134,31 +422,59 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
         distance_since_sample = 0.0;
       }
     }
-    const RobotState& reached = simulator.state();
+    const RobotState reached = simulator.state();
     if (settings.sample_spacing_m == 0.0) takeSample(reached, step);
     const double tracking_error =
-        (position(reached) - sampleReference(plan, reached.t).q.head<2>()).norm();
-    record(step, reached, planner.update(reached), tracking_error);
+        (position(reached) - sampleReference(tracked, reached.t).q.head<2>()).norm();
+    const StepStatus before = result.steps.back().status;
+    const bool moved_on_plan = before == StepStatus::kAccepted || before == StepStatus::kRepaired;
+    PlanUpdate proposal;
+    if (moved_on_plan && std::abs(reached.t - planner_end) < 1e-6) {
+      proposal = planner.update(reached);
+    } else if (moved_on_plan) {
+      proposal.plan = executing;  // cut short by the mission's end: nothing new proposed
+    }
+    StepRecord r = makeRecord(step, reached, std::move(proposal), tracking_error);
+    decide(r, reached, before);
+    push(std::move(r));
   }
 
+  EpisodeMetrics verdict_kept = std::move(result.metrics);
   EpisodeMetrics& m = result.metrics;
   m = measureExecutedPath(world, robot, hazard, alpha, result.executed, settings.density_m);
+  m.verdict = verdict_kept.verdict;
+  m.verdict_reason = verdict_kept.verdict_reason;
   const RobotState& last = result.executed.back();
   m.final_goal_distance_m = (position(last) - settings.goal).norm();
-  m.goal_reached = m.final_goal_distance_m <= settings.goal_tolerance_m;
+  m.goal_reached = atGoal(last);
+  if (m.goal_reached) m.verdict = "goal";
+  if (finished) {
+    m.infeasible = true;
+    m.verdict = "infeasible";
+  }
+  if (m.verdict.empty()) m.verdict = "step_limit";
   m.time_to_goal_s = m.goal_reached ? last.t - start.t : -1.0;
   m.steps = static_cast<int>(result.steps.size()) - 1;
   m.num_samples = gp->numSamples();
   std::vector<double> replan_ms;
   for (const StepRecord& r : result.steps) {
     m.max_tracking_error_m = std::max(m.max_tracking_error_m, r.tracking_error_m);
+    m.max_executed_plan_risk = std::max(m.max_executed_plan_risk, r.executed_plan_risk);
     if (r.update.triggered) ++m.triggers;
     if (r.step == 0) continue;  // the first plan is a batch solve, not a replan
     if (r.update.replanned) {
       ++m.replans;
       replan_ms.push_back(1e3 * r.update.planning_time_s);
     }
-    if (!r.update.plan_usable || !r.update.note.empty()) ++m.failed_replans;
+    if (r.rejected_by != PlanTest::kNone) ++m.failed_replans;
+    switch (r.status) {
+      case StepStatus::kAccepted: ++m.accepted; break;
+      case StepStatus::kRepaired: ++m.repaired; break;
+      case StepStatus::kStopped: ++m.stopped; break;
+      case StepStatus::kHolding: ++m.holding; break;
+      case StepStatus::kRetreating: ++m.retreating; break;
+      default: break;
+    }
   }
   m.planning_time_median_ms = percentile(replan_ms, 0.5);
   m.planning_time_p95_ms = percentile(replan_ms, 0.95);

@@ -16,19 +16,6 @@ double clampMagnitude(double value, double limit) {
 
 }  // namespace
 
-ReferenceSample sampleReference(const std::vector<ReferenceSample>& reference, double t) {
-  if (reference.empty()) throw std::invalid_argument("sampleReference: empty reference");
-  if (t <= reference.front().t) return reference.front();
-  if (t >= reference.back().t) return reference.back();
-  const auto upper = std::upper_bound(reference.begin(), reference.end(), t,
-                                      [](double value, const ReferenceSample& s) { return value < s.t; });
-  const ReferenceSample& b = *upper;
-  const ReferenceSample& a = *(upper - 1);
-  const double span = b.t - a.t;
-  const double s = span > 0.0 ? (t - a.t) / span : 0.0;
-  return {t, (1.0 - s) * a.q + s * b.q, (1.0 - s) * a.q_dot + s * b.q_dot};
-}
-
 RobotSimulator::RobotSimulator(RobotType type, SimulatorSettings settings)
     : type_(type), settings_(settings) {
   if (!(settings_.control_period_s > 0.0)) {

@@ -58,6 +58,14 @@ std::string metricsToJson(const EpisodeMetrics& m, int indent) {
   j["steps"] = m.steps;
   j["replans"] = m.replans;
   j["failed_replans"] = m.failed_replans;
+  j["verdict"] = m.verdict;
+  j["verdict_reason"] = m.verdict_reason;
+  j["accepted_steps"] = m.accepted;
+  j["repaired_steps"] = m.repaired;
+  j["stopped_steps"] = m.stopped;
+  j["holding_steps"] = m.holding;
+  j["retreating_steps"] = m.retreating;
+  j["max_executed_plan_risk"] = m.max_executed_plan_risk;
   j["triggers"] = m.triggers;
   j["max_tracking_error_m"] = m.max_tracking_error_m;
   j["num_samples"] = m.num_samples;
@@ -109,9 +117,10 @@ void RunRecorder::recordStep(const StepRecord& record, const RiskCost& belief) {
     }
   }
   if (record.step == 0 || record.update.replanned) {
+    // What the robot follows after this step (the supervisor's choice), not the proposal.
     std::ofstream out = openForWriting(root / "plans" / stepName("plan", record.step));
     out << "x,y,theta\n";
-    for (const ReferenceSample& s : record.update.plan) {
+    for (const ReferenceSample& s : record.executing) {
       if (s.t + 1e-9 < record.state.t) continue;  // only what lies ahead of the robot
       out << number(s.q[0]) << "," << number(s.q[1]) << "," << number(theta(s.q)) << "\n";
     }
@@ -160,12 +169,14 @@ void RunRecorder::finish(const EpisodeResult& result) const {
   {
     std::ofstream out = openForWriting(root / "steps.csv");
     out << "step,t,planning_time_ms,max_plan_risk,num_samples,replanned,solver_iterations,"
-           "tracking_error_m,plan_usable\n";
+           "tracking_error_m,plan_usable,status,rejected_by,executed_plan_risk\n";
     for (const StepRecord& r : result.steps) {
       out << r.step << "," << number(r.state.t) << "," << number(1e3 * r.update.planning_time_s)
           << "," << number(r.max_plan_risk) << "," << r.num_samples << ","
           << (r.update.replanned ? 1 : 0) << "," << r.update.solver_iterations << ","
-          << number(r.tracking_error_m) << "," << (r.update.plan_usable ? 1 : 0) << "\n";
+          << number(r.tracking_error_m) << "," << (r.update.plan_usable ? 1 : 0) << ","
+          << toString(r.status) << "," << toString(r.rejected_by) << ","
+          << number(r.executed_plan_risk) << "\n";
       per_step.push_back(1e3 * r.update.planning_time_s);
     }
   }

@@ -22,8 +22,10 @@ std::unique_ptr<OnlinePlanner> makeIgpmp2(const Scenario& s, const ScenarioSetup
   settings.optimizer = optimizerSettings(s, setup.robot.configurationDim());
   settings.optimizer.use_risk = use_risk;
   settings.optimizer.user_terms = overrides.user_terms;
+  settings.nominal_speed_mps = nominalSpeed(s);
+  settings.mission_end_s = setup.start.t + s.mission_time_limit_s.value_or(3.0 * s.duration_s);
   return std::make_unique<IncrementalGpmp2Planner>(
-      setup.world, setup.robot, settings, use_risk ? setup.risk : nullptr,
+      setup.world, setup.robot, settings, use_risk ? setup.planning_risk : nullptr,
       toConfiguration(s.goal, setup.robot.type()));
 }
 
@@ -34,6 +36,7 @@ std::unique_ptr<OnlinePlanner> makeBitStar(const Scenario& s, const ScenarioSetu
   settings.budget_s = p.budget_s;
   settings.max_iterations = p.max_iterations;
   settings.integral.resolution_m = p.edge_resolution;
+  if (use_risk) settings.integral.forbidden_above = s.risk.cost.alpha;
   settings.trigger_beta = p.trigger_beta;
   settings.samples_per_batch = static_cast<unsigned int>(p.samples_per_batch);
   settings.sampler.seed = static_cast<std::uint32_t>(s.seed & 0xffffffffu) + 1u;
@@ -44,7 +47,7 @@ std::unique_ptr<OnlinePlanner> makeBitStar(const Scenario& s, const ScenarioSetu
   const double straight = (s.goal.position - s.start.position).norm();
   settings.speed_mps = s.robot.max_speed_mps.value_or(std::max(0.1, straight / s.duration_s));
   if (s.sensor.spacing > 0.0) settings.step_distance_m = s.sensor.spacing;
-  return std::make_unique<BitStarPlanner>(*setup.world, setup.robot, *setup.risk,
+  return std::make_unique<BitStarPlanner>(*setup.world, setup.robot, *setup.planning_risk,
                                           s.goal.position, settings);
 }
 
@@ -61,13 +64,15 @@ std::vector<int> snapshotSteps(const Scenario& s, int last_step) {
 
 std::string progressLine(const StepRecord& r, const Scenario& s, int planned_steps) {
   char buffer[256];
-  const char* status = !r.update.plan_usable ? "  PLAN UNUSABLE"
-                       : !r.update.note.empty() ? "  kept last plan"
-                       : r.update.triggered    ? "  replanning triggered"
-                                               : "";
+  std::string status_text = std::string("  ") + toString(r.status);
+  if (r.rejected_by != PlanTest::kNone) {
+    status_text += std::string(" (proposal rejected: ") + toString(r.rejected_by) + ")";
+  }
+  if (r.update.triggered) status_text += "  replanning triggered";
+  const char* status = status_text.c_str();
   if (planned_steps > 0) {
     std::snprintf(buffer, sizeof(buffer),
-                  "step %3d/%d  t=%6.2f s  samples=%4zu  g=%7.2f  max plan risk=%7.2f (alpha %g)"
+                  "step %3d (planned %d)  t=%6.2f s  samples=%4zu  g=%7.2f  max plan risk=%7.2f (alpha %g)"
                   "  plan %6.1f ms%s",
                   r.step, planned_steps, r.state.t, r.num_samples, r.true_hazard, r.max_plan_risk,
                   s.risk.cost.alpha, 1e3 * r.update.planning_time_s, status);
@@ -80,6 +85,11 @@ std::string progressLine(const StepRecord& r, const Scenario& s, int planned_ste
   }
   std::string line = buffer;
   if (!r.update.note.empty()) line += " (" + r.update.note + ")";
+  if (r.status == StepStatus::kAccepted || r.status == StepStatus::kRepaired) {
+    char risk[64];
+    std::snprintf(risk, sizeof(risk), "  executed-span risk %.2f", r.executed_plan_risk);
+    line += risk;
+  }
   return line;
 }
 
@@ -104,11 +114,50 @@ OptimizerSettings optimizerSettings(const Scenario& s, int configuration_dim) {
   return o;
 }
 
+double nominalSpeed(const Scenario& s) {
+  if (s.robot.nominal_speed_mps) return *s.robot.nominal_speed_mps;
+  if (s.robot.max_speed_mps) return *s.robot.max_speed_mps;
+  return std::max(0.1, (s.goal.position - s.start.position).norm() / s.duration_s);
+}
+
+double priorRisk(const Scenario& s) {
+  return RiskMetric(s.risk.cost.metric, s.risk.cost.beta)
+      .value(0.0, std::sqrt(s.gp.hyperparameters.signal_variance));
+}
+
+double alphaPlan(const Scenario& s) {
+  if (s.risk.alpha_plan) return *s.risk.alpha_plan;
+  // A tenth of the way from α down to the prior risk of unexplored space: a knee below the
+  // prior would
+  // make all unexplored space cost alike (f > 1, zero gradient) and pull every plan back
+  // onto explored ground; a knee at α leaves no margin to the plan check's bound.
+  const double alpha = s.risk.cost.alpha;
+  const double prior = priorRisk(s);
+  return prior < alpha ? alpha - kAlphaPlanMarginFraction * (alpha - prior) : alpha;
+}
+
+PlanCheckSettings planCheckSettings(const Scenario& s) {
+  PlanCheckSettings c;
+  c.alpha = s.risk.cost.alpha;
+  // A fifth of the GP length scale: r_β cannot change much between two checked points.
+  c.risk_spacing_m = 0.2 * s.gp.hyperparameters.length_scale;
+  c.risk_whole_plan = s.risk.check_whole_plan;
+  c.max_speed_mps = s.robot.max_speed_mps;
+  c.max_turn_rate_radps = s.robot.max_turn_rate_radps;
+  c.brake_deceleration_mps2 = s.robot.max_deceleration_mps2;
+  return c;
+}
+
 ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& overrides) {
-  ScenarioSetup setup{std::make_shared<const World>(buildWorld(scenario)), buildRobot(scenario),
-                      HazardField(scenario.hazard_sources), nullptr, nullptr, nullptr, {}, {}};
+  ScenarioSetup setup{std::make_shared<const World>(buildWorld(scenario)),
+                      buildRobot(scenario),
+                      HazardField(scenario.hazard_sources),
+                      nullptr, nullptr, nullptr, nullptr, nullptr, {}, {}};
   setup.gp = std::make_shared<GaussianProcess>(scenario.gp.hyperparameters);
   setup.risk = std::make_shared<const RiskCost>(setup.gp, scenario.risk.cost);
+  RiskCostParameters planning = scenario.risk.cost;
+  planning.alpha = alphaPlan(scenario);
+  setup.planning_risk = std::make_shared<const RiskCost>(setup.gp, planning);
 
   const RobotType type = setup.robot.type();
   setup.start.t = 0.0;
@@ -134,9 +183,22 @@ ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& o
   e.gp_fit_period = scenario.gp.fit_period;
   // The speed limit is a hard actuator limit in simulation and a soft hinge in the planner.
   if (scenario.robot.max_speed_mps) e.simulator.max_speed = *scenario.robot.max_speed_mps;
-  e.max_steps = scenario.planner.type == PlannerKind::kIgpmp2
-                    ? scenario.planner.igpmp2.support_states
-                    : 2000;
+  e.goal_heading_rad = scenario.goal.heading_rad;
+  e.goal_heading_tolerance_rad = scenario.goal_heading_tolerance;
+  e.mission_time_limit_s = scenario.mission_time_limit_s.value_or(3.0 * scenario.duration_s);
+  e.supervisor.decision_period_s =
+      scenario.planner.type == PlannerKind::kIgpmp2
+          ? scenario.duration_s / scenario.planner.igpmp2.support_states
+          : (scenario.sensor.spacing > 0.0 ? scenario.sensor.spacing : 0.1) / nominalSpeed(scenario);
+  e.supervisor.retreat_speed_mps = 0.5 * nominalSpeed(scenario);
+  e.supervisor.retreat_step_m = e.supervisor.retreat_speed_mps * e.supervisor.decision_period_s;
+  e.supervisor.max_retreat_m = 4.0 * scenario.gp.hyperparameters.length_scale;
+  e.supervisor.feasibility_resolution_m = 0.25 * scenario.gp.hyperparameters.length_scale;
+  // Every decision takes at least one decision period; twice that many bounds the loop.
+  e.max_steps = 2 * static_cast<int>(std::ceil(e.mission_time_limit_s / e.supervisor.decision_period_s)) + 10;
+  setup.check = std::make_shared<const PlanCheck>(setup.world, setup.robot,
+                                                  planCheckSettings(scenario),
+                                                  use_risk ? setup.risk : nullptr);
   return setup;
 }
 
@@ -144,7 +206,7 @@ EpisodeResult runScenario(const Scenario& scenario, const ScenarioOverrides& ove
                           const EpisodeProgress& progress) {
   ScenarioSetup setup = setupScenario(scenario, overrides);
   return runEpisode(*setup.world, setup.robot, setup.hazard, setup.start, setup.episode, setup.gp,
-                    *setup.risk, scenario.risk.cost.alpha, *setup.planner, progress);
+                    *setup.risk, scenario.risk.cost.alpha, *setup.planner, *setup.check, progress);
 }
 
 EpisodeResult replayScenario(const Scenario& scenario, const ReplayOptions& options) {
@@ -170,7 +232,7 @@ EpisodeResult replayScenario(const Scenario& scenario, const ReplayOptions& opti
                                 : 0;
   EpisodeResult result = runEpisode(
       *setup.world, setup.robot, setup.hazard, setup.start, setup.episode, setup.gp, *setup.risk,
-      scenario.risk.cost.alpha, *setup.planner, [&](const StepRecord& record) {
+      scenario.risk.cost.alpha, *setup.planner, *setup.check, [&](const StepRecord& record) {
         recorder.recordStep(record, *setup.risk);
         if (options.progress) options.progress(progressLine(record, scenario, planned_steps));
       });

@@ -70,6 +70,11 @@ struct ScenarioRobot {
   RobotType type = RobotType::kPoint;
   std::vector<BodySphere> spheres{BodySphere{}};  // one sphere of radius 0.2 m at the origin
   std::optional<double> max_speed_mps;            // no limit when absent
+  // Speed the horizon is re-timed at when a detour lengthens the path (flexible arrival);
+  // absent: max_speed, or else the straight start–goal distance over duration.
+  std::optional<double> nominal_speed_mps;
+  double max_turn_rate_radps = 3.0;    // car: the plan check's |θ̇| limit
+  double max_deceleration_mps2 = 1.0;  // braking, for the stopping distance
 };
 
 // `start:` / `goal:`
@@ -95,7 +100,13 @@ struct ScenarioRisk {
   bool enabled = true;      // false: a risk-unaware run (obstacles and smoothness only)
   RiskCostParameters cost;  // metric, beta, alpha, gamma, gradient
   double sigma = 0.1;       // σ_risk of the risk residual (f − 1)/σ_risk
+  // α_plan ≤ α: the knee of the planners' risk cost, below the plan check's bound α so plans
+  // keep a margin. Absent: α − kAlphaPlanMarginFraction·(α − prior risk), see alphaPlan().
+  std::optional<double> alpha_plan;
+  bool check_whole_plan = true;  // `check: whole_plan | execution`, the plan check's span
 };
+
+constexpr double kAlphaPlanMarginFraction = 0.1;
 
 enum class PlannerKind { kIgpmp2, kBitStar };
 
@@ -157,6 +168,9 @@ struct Scenario {
   ScenarioPose goal;             // required
   double goal_tolerance = 0.25;  // m
   double duration_s = 10.0;      // T, total planned time
+  double goal_heading_tolerance = 0.5;  // rad, car: |θ − goal θ| for the goal to count as reached
+  // The mission ends at this time (s) if the goal is not reached; absent: 3·duration.
+  std::optional<double> mission_time_limit_s;
   std::vector<HazardSource> hazard_sources;
   ScenarioSensor sensor;
   ScenarioGp gp;

@@ -26,6 +26,14 @@ class SignedDistanceField {
   // Throws std::invalid_argument for an empty grid.
   static SignedDistanceField fromOccupancy(const OccupancyGrid& grid);
 
+  // The same field with the outside of the box [min, max] as one more obstacle: every cell
+  // value becomes min(d, b) with b the signed distance of the cell centre to the box's
+  // boundary (positive inside, negative outside). Distance to a union of obstacles is the
+  // minimum of the distances, so the result is the SDF of obstacles ∪ outside-of-box, and a
+  // planner that keeps d ≥ ρ keeps its body inside the box. Throws std::invalid_argument for
+  // a box with max ≤ min or non-finite corners, or on an empty field.
+  SignedDistanceField withBoundaryWalls(const Eigen::Vector2d& min, const Eigen::Vector2d& max) const;
+
   // Bilinear value at p (m); if gradient is non-null it receives the gradient of the same
   // bilinear patch (consistent with the value, as the Jacobian checks require). Throws
   // std::logic_error on a default-constructed (empty) field. Const and thread-safe.

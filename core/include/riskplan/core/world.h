@@ -17,22 +17,33 @@ struct WorldBounds {
   }
 };
 
+// The world's bounds are obstacles to every planner: the SDF is that of the occupied cells
+// together with the outside of the bounds (SignedDistanceField::withBoundaryWalls), and the
+// dense collision check counts a body sphere that leaves the bounds as a collision, so the
+// optimiser, BIT*'s validity check and the dense check agree on what is free.
 struct World {
   WorldBounds bounds;
   OccupancyGrid occupancy;  // the truth the dense collision check uses
-  SignedDistanceField sdf;  // built from occupancy; what the planners optimise against
+  SignedDistanceField sdf;  // occupancy ∪ outside-of-bounds; what the planners optimise against
 };
 
-// World whose bounds are the grid's extent and whose SDF is built from the grid.
-inline World makeWorld(OccupancyGrid occupancy) {
+// World with the given bounds whose SDF is built from the grid and the bounds' walls.
+inline World makeWorld(OccupancyGrid occupancy, const WorldBounds& bounds) {
   World world;
-  world.bounds.min = occupancy.origin();
-  world.bounds.max =
-      occupancy.origin() +
-      occupancy.resolution() * Eigen::Vector2d(occupancy.width(), occupancy.height());
-  world.sdf = SignedDistanceField::fromOccupancy(occupancy);
+  world.bounds = bounds;
+  world.sdf = SignedDistanceField::fromOccupancy(occupancy).withBoundaryWalls(bounds.min,
+                                                                              bounds.max);
   world.occupancy = std::move(occupancy);
   return world;
+}
+
+// World whose bounds are the grid's extent.
+inline World makeWorld(OccupancyGrid occupancy) {
+  WorldBounds bounds;
+  bounds.min = occupancy.origin();
+  bounds.max = occupancy.origin() +
+               occupancy.resolution() * Eigen::Vector2d(occupancy.width(), occupancy.height());
+  return makeWorld(std::move(occupancy), bounds);
 }
 
 }  // namespace riskplan

@@ -40,7 +40,7 @@
 #include "riskplan/gp/risk_cost.h"
 #include "riskplan/optim/replan_trigger.h"
 #include "riskplan/optim/risk_line_integral_objective.h"
-#include "riskplan/sim/online_planner.h"
+#include "riskplan/optim/online_planner.h"
 
 namespace riskplan {
 
@@ -106,6 +106,8 @@ class BitStarPlanner : public OnlinePlanner {
   std::string name() const override { return "bitstar"; }
   PlanUpdate start(const RobotState& state) override;
   PlanUpdate update(const RobotState& state) override;
+  // A new BIT* solve from state; accepted when accept passes (BIT* has one answer per solve).
+  PlanUpdate repair(const RobotState& state, const PlanAcceptor& accept) override;
   // min(state.t + step_distance_m / speed_mps, end of the plan).
   double nextMoveEndTime(const RobotState& state) const override;
 

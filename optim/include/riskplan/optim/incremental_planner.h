@@ -7,7 +7,7 @@
 
 #include "riskplan/optim/trajectory.h"
 #include "riskplan/optim/trajectory_optimizer.h"
-#include "riskplan/sim/online_planner.h"
+#include "riskplan/optim/online_planner.h"
 
 namespace riskplan {
 
@@ -15,6 +15,16 @@ struct IncrementalPlannerSettings {
   OptimizerSettings optimizer;
   // Reference handed to the simulator: GP interpolation at this many points per interval.
   int reference_points_per_interval = 20;
+
+  // Flexible arrival: when the remaining plan is longer than nominal_speed_mps can cover in
+  // the remaining time (by more than extend_ratio), the plan is re-timed at the nominal speed
+  // over more intervals of the same Δ — never past mission_end_s (absolute). 0 = off.
+  double nominal_speed_mps = 0.0;
+  double extend_ratio = 1.15;
+  double mission_end_s = 1e9;
+  // repair(): lateral bends (m, sin profile to the line's left; negative = right) of the
+  // straight line from the robot to the goal, tried after the re-timed last plan and the line.
+  std::vector<double> repair_offsets_m{1.0, -1.0, 2.5, -2.5};
 };
 
 // Step k: the robot has reached support time t_k. The executed state (position, heading,
@@ -40,6 +50,11 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   std::string name() const override { return "igpmp2"; }
   PlanUpdate start(const RobotState& state) override;
   PlanUpdate update(const RobotState& state) override;
+  // Restarts from state (held as x_0 of a new trajectory at the same Δ) and tries, in order:
+  // the last plan's remaining path re-timed from state, the straight line to the goal, and the
+  // line bent by each of repair_offsets_m; the first whose solution is usable and that accept
+  // passes is adopted.
+  PlanUpdate repair(const RobotState& state, const PlanAcceptor& accept) override;
   double nextMoveEndTime(const RobotState& state) const override;
 
   const Trajectory& trajectory() const { return plan_; }  // the plan being followed
@@ -49,11 +64,23 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
 
  private:
   // Executed state written into the plan's layout; θ unwrapped to the plan's branch.
-  Eigen::VectorXd heldState(const RobotState& state, int index) const;
+  Eigen::VectorXd heldState(const RobotState& state, int index,
+                            const Trajectory* on = nullptr) const;
   // The remaining plan [current_, N] as the simulator's time-stamped reference.
   std::vector<ReferenceSample> reference() const;
   // Dense check of the remaining plan only (traversed states are history, not a plan).
   PlanReport checkRemaining(const Trajectory& trajectory) const;
+  PlanReport checkRemainingOf(const Trajectory& trajectory, int from) const;
+  // Flexible arrival: re-times the plan from state when it is late (see settings).
+  void extendIfLate(const RobotState& state, PlanUpdate* update);
+  // A new trajectory from state through the given positions (configurations) to the goal at
+  // the nominal speed: x_0 = state, Δ kept, N' = ⌈L/(v Δ)⌉ capped by mission_end_s.
+  Trajectory retimed(const RobotState& state, std::vector<Eigen::VectorXd> waypoints) const;
+  // The remaining support configurations q_{k+1..N} of the plan (for re-timing).
+  std::vector<Eigen::VectorXd> remainingWaypoints() const;
+  // Makes a usable restart solution the plan: times restart at state.t, k = 0.
+  void adopt(const RobotState& state, OptimizationResult result);
+  double nominalSpeed() const;
 
   TrajectoryOptimizer optimizer_;
   IncrementalPlannerSettings settings_;

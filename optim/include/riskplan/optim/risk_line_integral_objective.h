@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <memory>
 #include <vector>
 
@@ -50,7 +51,13 @@ struct RiskLineIntegralSettings {
   // hazard for an oracle comparison. Must be ≥ 1 everywhere for the heuristics to stay
   // admissible.
   std::function<double(const Eigen::Vector2d&)> field;
+  // If set, f(x) = kForbiddenRiskCost wherever r_β(x) > forbidden_above: a barrier that keeps
+  // BIT*'s paths inside {r_β ≤ α} — the set the safety supervisor's plan check accepts —
+  // while f stays ≥ 1 (the heuristic stays admissible) and finite (no ∞ arithmetic in OMPL).
+  std::optional<double> forbidden_above;
 };
+
+constexpr double kForbiddenRiskCost = 1e6;
 
 // Thread safety: kExact is safe for concurrent const calls (as the GP is); kLazyGrid fills its
 // cache from const calls and is for one thread at a time (BIT* is single-threaded).

@@ -14,14 +14,40 @@
 #include "riskplan/core/world.h"
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/gp/risk_cost.h"
-#include "riskplan/sim/online_planner.h"
+#include "riskplan/optim/online_planner.h"
+#include "riskplan/optim/plan_check.h"
 #include "riskplan/sim/robot_simulator.h"
 
 namespace riskplan {
 
+// The safety supervisor between the planner and the robot (docs/architecture.md, "Safety
+// supervisor"): the robot executes only plans that passed the PlanCheck. When a proposal is
+// refused it asks the planner to repair (re-solve from other initialisations); failing that
+// it brakes to rest along the plan it was following and holds, sensing and asking for
+// repairs, for hold_decisions decisions; then it retreats along the executed path (which the
+// robot's own samples certify) in steps of retreat_step_m, asking for a repair after each,
+// up to max_retreat_m; and it ends the mission with the infeasible verdict when the belief
+// admits no path to the goal under α (a grid search on {r_β ≤ α} ∩ free space) or the
+// retreat is exhausted.
+struct SupervisorSettings {
+  double decision_period_s = 0.3;  // time between decisions while stopped or retreating
+  int hold_decisions = 2;
+  double retreat_step_m = 0.4;
+  double retreat_speed_mps = 0.3;
+  double max_retreat_m = 4.0;
+  double feasibility_resolution_m = 0.25;  // grid of the "no path under α" search
+};
+
 struct EpisodeSettings {
   Eigen::Vector2d goal = Eigen::Vector2d::Zero();
   double goal_tolerance_m = 0.25;
+  // Car: the goal counts as reached only with |θ − goal_heading| ≤ goal_heading_tolerance_rad.
+  double goal_heading_rad = 0.0;
+  double goal_heading_tolerance_rad = 0.5;
+  double goal_speed_tolerance_mps = 0.1;  // ... and at near-zero speed
+  // The mission ends when the goal is reached or at this time (s after the start).
+  double mission_time_limit_s = 1e9;
+  SupervisorSettings supervisor;
   // Distance between hazard samples along the executed path, m; 0 = one sample at the end of
   // every move (at each support state, as in Algorithm 2).
   double sample_spacing_m = 0.0;
@@ -39,10 +65,29 @@ struct HazardSample {
   double value = 0.0;  // noisy reading z
 };
 
+// What the supervisor did at a step.
+enum class StepStatus {
+  kAccepted,    // the planner's proposal passed the plan check and is followed
+  kRepaired,    // the proposal failed, a repair passed and is followed
+  kStopped,     // nothing passed: braking to rest along the last plan
+  kHolding,     // at rest, sensing and asking for repairs
+  kRetreating,  // backing along the executed path
+  kInfeasible,  // the mission ends: no path under α by the belief
+  kGoal,        // the goal is reached
+};
+const char* toString(StepStatus status);
+
 struct StepRecord {
   int step = 0;
   RobotState state;              // where the robot is when this plan is made
-  PlanUpdate update;             // the plan it then follows
+  PlanUpdate update;             // the planner's proposal (or repair) at this step
+  StepStatus status = StepStatus::kAccepted;
+  PlanTest rejected_by = PlanTest::kNone;  // the test the proposal failed (kNone: passed)
+  std::string rejection;                   // the plan check's reason
+  // max r_β over the execution span of the plan the robot follows after this step, by the
+  // belief at this step (0 when stopped, holding or retreating).
+  double executed_plan_risk = 0.0;
+  std::vector<ReferenceSample> executing;  // what the robot tracks after this step
   std::size_t num_samples = 0;   // GP samples at planning time
   double true_hazard = 0.0;      // g at the robot
   double max_plan_risk = 0.0;    // max r_β(ĝ) along the remaining plan under the current GP
@@ -63,7 +108,16 @@ struct EpisodeMetrics {
   double planning_time_max_ms = 0.0;
   int steps = 0;
   int replans = 0;
-  int failed_replans = 0;
+  int failed_replans = 0;  // proposals the plan check refused
+  int accepted = 0;        // per status, over steps ≥ 1
+  int repaired = 0;
+  int stopped = 0;
+  int holding = 0;
+  int retreating = 0;
+  bool infeasible = false;             // the mission ended with the infeasible verdict
+  std::string verdict;                 // "goal", "time_limit", "infeasible", "step_limit"
+  std::string verdict_reason;
+  double max_executed_plan_risk = 0.0; // max over steps of executed_plan_risk
   int triggers = 0;
   double max_tracking_error_m = 0.0;
   std::size_t num_samples = 0;
@@ -83,11 +137,20 @@ using EpisodeProgress = std::function<void(const StepRecord&)>;
 // The GP is the planner's belief: the planner was built with a RiskCost on the same GP, so
 // the samples added here are what it sees at its next replan. risk_for_metrics evaluates
 // r_β along plans for the records whether or not the planner uses it.
+// check is the supervisor's plan check (its RiskCost is the belief the robot is held to; the
+// campaign oracle passes one on the truth).
 EpisodeResult runEpisode(const World& world, const RobotModel& robot, const HazardField& hazard,
                          const RobotState& start, const EpisodeSettings& settings,
                          const std::shared_ptr<GaussianProcess>& gp,
                          const RiskCost& risk_for_metrics, double alpha, OnlinePlanner& planner,
-                         const EpisodeProgress& progress = {});
+                         const PlanCheck& check, const EpisodeProgress& progress = {});
+
+// Whether the belief admits a path from start to goal through cells whose centre is at least
+// clearance_m from obstacles and the world's edge (by the SDF) and has r_β ≤ α (4-connected
+// grid at resolution_m; start and goal cells are always allowed).
+bool beliefAdmitsPath(const World& world, const RiskCost& risk, double alpha, double clearance_m,
+                      const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+                      double resolution_m);
 
 // The fraction-quantile (0.5 = median) of values, interpolating linearly between order
 // statistics at rank (n − 1)·fraction; if_empty when there are no values.

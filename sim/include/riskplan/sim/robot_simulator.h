@@ -9,28 +9,9 @@
 #include <vector>
 
 #include "riskplan/core/robot_model.h"
+#include "riskplan/optim/online_planner.h"
 
 namespace riskplan {
-
-// One time-stamped point of a reference trajectory: configuration q (length d) and its
-// world-frame velocity q̇ (length d).
-struct ReferenceSample {
-  double t = 0.0;  // s
-  Eigen::VectorXd q;
-  Eigen::VectorXd q_dot;
-};
-
-// q̇ for the car is [v cos θ, v sin θ, ω], the same world-frame velocity the planner's state
-// uses, so an executed state can be written back into the trajectory as a held state.
-struct RobotState {
-  double t = 0.0;  // s
-  Eigen::VectorXd q;
-  Eigen::VectorXd q_dot;
-};
-
-// Reference at time t by linear interpolation of a dense, time-ordered reference; clamps to the
-// ends outside [t_front, t_back]. Throws std::invalid_argument for an empty reference.
-ReferenceSample sampleReference(const std::vector<ReferenceSample>& reference, double t);
 
 struct SimulatorSettings {
   double control_period_s = 0.01;

@@ -11,7 +11,7 @@
 #include "riskplan/core/scenario.h"
 #include "riskplan/optim/trajectory_optimizer.h"
 #include "riskplan/sim/episode.h"
-#include "riskplan/sim/online_planner.h"
+#include "riskplan/optim/online_planner.h"
 
 namespace riskplan {
 
@@ -23,8 +23,11 @@ struct ScenarioSetup {
   RobotModel robot;
   HazardField hazard;
   std::shared_ptr<GaussianProcess> gp;  // the planner's belief, filled by the episode
-  std::shared_ptr<const RiskCost> risk;  // r_β on that GP (recorded even when not planned with)
+  std::shared_ptr<const RiskCost> risk;  // r_β on that GP with α (records and the plan check)
+  // The planners' cost on the same GP, its knee at risk.alpha_plan.
+  std::shared_ptr<const RiskCost> planning_risk;
   std::unique_ptr<OnlinePlanner> planner;
+  std::shared_ptr<const PlanCheck> check;  // the safety supervisor's plan check
   RobotState start;
   EpisodeSettings episode;
 };
@@ -41,6 +44,17 @@ struct ScenarioOverrides {
 // (use_risk true, no user terms): the one mapping the iGPMP2 planner and the campaign's oracle
 // share.
 OptimizerSettings optimizerSettings(const Scenario& scenario, int configuration_dim);
+
+// The plan check of a scenario (α, spacing ℓ/5, robot limits) on the given belief.
+PlanCheckSettings planCheckSettings(const Scenario& scenario);
+
+// robot.nominal_speed, else robot.max_speed, else the straight start–goal distance / duration.
+double nominalSpeed(const Scenario& scenario);
+// r_β of the GP prior N(0, s_f²): the risk the belief assigns to unexplored space.
+double priorRisk(const Scenario& scenario);
+// risk.alpha_plan, else α − 0.1·(α − priorRisk) (α when the prior is above α); 0.1 by
+// measurement on the shipped scenarios (0.5 made corridor ride its gap exit at g 31 > α).
+double alphaPlan(const Scenario& scenario);
 
 // Loads nothing: takes a checked scenario (loadScenario + validateScenario) and builds its run.
 ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& overrides = {});

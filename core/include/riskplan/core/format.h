@@ -1,0 +1,19 @@
+#pragma once
+// Numbers in messages and files: one formatter for the whole library.
+
+#include <Eigen/Core>
+#include <string>
+
+namespace riskplan {
+
+// Shortest "%.Ng" (N ≥ 6) that reads back to the same double: "0.1", not "0.100000";
+// "nan", "inf", "-inf" for non-finite values.
+std::string formatNumber(double value);
+
+// A measured quantity to three significant digits ("-0.05", not "-0.0500000000000001").
+std::string formatMeasure(double value);
+
+// "(x, y)" with formatNumber.
+std::string formatPoint(const Eigen::Vector2d& p);
+
+}  // namespace riskplan

@@ -1,0 +1,222 @@
+#include "riskplan/optim/plan_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "riskplan/core/format.h"
+#include "riskplan/optim/trajectory_optimizer.h"  // kSlipMinSpeedMps
+
+namespace riskplan {
+namespace {
+
+void requirePositive(double value, const char* name) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw std::invalid_argument(std::string("PlanCheckSettings.") + name + " = " +
+                                formatNumber(value) + " must be positive and finite");
+  }
+}
+
+std::shared_ptr<const World> requireWorld(std::shared_ptr<const World> world) {
+  if (world == nullptr) throw std::invalid_argument("PlanCheck: world is null");
+  return world;
+}
+
+Eigen::Vector2d position(const ReferenceSample& s) { return s.q.head<2>(); }
+
+// The plan from t_now on (the first sample interpolated at t_now).
+std::vector<ReferenceSample> remainingPlan(const std::vector<ReferenceSample>& plan, double t_now) {
+  std::vector<ReferenceSample> out;
+  out.reserve(plan.size() + 1);
+  out.push_back(sampleReference(plan, t_now));
+  for (const ReferenceSample& s : plan) {
+    if (s.t > t_now + 1e-9) out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* toString(PlanTest test) {
+  switch (test) {
+    case PlanTest::kNone: return "";
+    case PlanTest::kMalformed: return "malformed";
+    case PlanTest::kCollision: return "collision";
+    case PlanTest::kKinematics: return "kinematics";
+    case PlanTest::kRiskExecution: return "risk_execution";
+    case PlanTest::kRiskRemaining: return "risk_remaining";
+  }
+  return "?";
+}
+
+PlanCheck::PlanCheck(std::shared_ptr<const World> world, RobotModel robot,
+                     PlanCheckSettings settings, std::shared_ptr<const RiskCost> risk)
+    : world_(requireWorld(std::move(world))),
+      robot_(std::move(robot)),
+      settings_(settings),
+      risk_(std::move(risk)),
+      checker_(*world_) {
+  if (!std::isfinite(settings_.alpha)) throw std::invalid_argument("PlanCheckSettings.alpha must be finite");
+  requirePositive(settings_.risk_spacing_m, "risk_spacing_m");
+  if (!(settings_.collision_step_m >= 0.0) || !std::isfinite(settings_.collision_step_m)) {
+    throw std::invalid_argument("PlanCheckSettings.collision_step_m must be finite and >= 0");
+  }
+  if (settings_.max_speed_mps) requirePositive(*settings_.max_speed_mps, "max_speed_mps");
+  requirePositive(settings_.speed_tolerance, "speed_tolerance");
+  requirePositive(settings_.max_turn_rate_radps, "max_turn_rate_radps");
+  requirePositive(settings_.turn_rate_tolerance, "turn_rate_tolerance");
+  requirePositive(settings_.max_slip_rad, "max_slip_rad");
+  requirePositive(settings_.brake_deceleration_mps2, "brake_deceleration_mps2");
+}
+
+double PlanCheck::stoppingDistance(double speed_mps) const {
+  return speed_mps * speed_mps / (2.0 * settings_.brake_deceleration_mps2);
+}
+
+PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double t_now,
+                             double t_decision) const {
+  PlanVerdict verdict;
+  auto fail = [&](PlanTest test, std::string reason) {
+    verdict.accepted = false;
+    verdict.failed = test;
+    verdict.reason = std::move(reason);
+    return verdict;
+  };
+  const int d = robot_.configurationDim();
+  if (plan_in.size() < 2) return fail(PlanTest::kMalformed, "the plan has fewer than 2 samples");
+  for (std::size_t i = 0; i < plan_in.size(); ++i) {
+    const ReferenceSample& s = plan_in[i];
+    if (s.q.size() != d || s.q_dot.size() != d || !s.q.allFinite() || !s.q_dot.allFinite() ||
+        !std::isfinite(s.t) || (i > 0 && !(s.t >= plan_in[i - 1].t))) {
+      return fail(PlanTest::kMalformed, "plan sample " + std::to_string(i) +
+                                            " is not finite, of the wrong size or out of time order");
+    }
+  }
+  if (t_now > plan_in.back().t) t_now = plan_in.back().t;
+  const std::vector<ReferenceSample> plan = remainingPlan(plan_in, t_now);
+
+  // 2. Collisions, on the plan resampled densely enough for the grid.
+  {
+    std::vector<Eigen::VectorXd> qs;
+    qs.reserve(plan.size());
+    for (const ReferenceSample& s : plan) qs.push_back(s.q);
+    const double step = settings_.collision_step_m > 0.0 ? settings_.collision_step_m
+                                                         : 0.5 * world_->occupancy.resolution();
+    for (const Eigen::VectorXd& q : qs) {
+      if (!world_->bounds.contains(q.head<2>())) {
+        verdict.min_clearance_m = -kMaxReportedClearance;
+        return fail(PlanTest::kCollision, "the plan leaves the world at " + formatPoint(q.head<2>()));
+      }
+    }
+    const CollisionReport collisions = checker_.check(robot_, densifyPolyline(qs, step));
+    verdict.min_clearance_m = collisions.min_clearance;
+    if (!collisions.collision_free) {
+      return fail(PlanTest::kCollision, "the plan collides at " +
+                                            formatPoint(collisions.first_collision_point) +
+                                            (collisions.inside_bounds ? "" : " (leaves the world)"));
+    }
+  }
+
+  // 3. Kinematics.
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    const ReferenceSample& s = plan[i];
+    const double speed = s.q_dot.head<2>().norm();
+    if (settings_.max_speed_mps && speed > settings_.speed_tolerance * *settings_.max_speed_mps) {
+      return fail(PlanTest::kKinematics, "planned speed " + formatNumber(speed) + " m/s at t = " +
+                                             formatNumber(s.t) + " s exceeds the limit " +
+                                             formatNumber(*settings_.max_speed_mps) + " m/s");
+    }
+    if (d != 3) continue;
+    if (i > 0) {
+      const double dt = s.t - plan[i - 1].t;
+      const double dtheta = std::abs(s.q[2] - plan[i - 1].q[2]);
+      // The heading difference must be coverable at the turn-rate limit within the interval
+      // (an interval of zero length may not turn at all).
+      if (dtheta > settings_.turn_rate_tolerance * settings_.max_turn_rate_radps * dt + 1e-9) {
+        return fail(PlanTest::kKinematics,
+                    "planned heading turns by " + formatNumber(dtheta) + " rad in " +
+                        formatNumber(dt) + " s at t = " + formatNumber(s.t) +
+                        " s, over the turn-rate limit " +
+                        formatNumber(settings_.max_turn_rate_radps) + " rad/s");
+      }
+    }
+    if (speed >= kSlipMinSpeedMps) {
+      const double c = std::cos(s.q[2]), sn = std::sin(s.q[2]);
+      const double lateral = s.q_dot[1] * c - s.q_dot[0] * sn;
+      const double longitudinal = s.q_dot[0] * c + s.q_dot[1] * sn;
+      const double slip = std::atan2(std::abs(lateral), std::abs(longitudinal));
+      if (slip > settings_.max_slip_rad) {
+        return fail(PlanTest::kKinematics, "planned heading is " + formatNumber(slip) +
+                                               " rad off the direction of travel at t = " +
+                                               formatNumber(s.t) + " s (limit " +
+                                               formatNumber(settings_.max_slip_rad) + " rad)");
+      }
+    }
+  }
+
+  // 4. Belief: the execution span is [t_now, t_decision] plus the stopping distance.
+  const ReferenceSample at_decision = sampleReference(plan, std::max(t_now, t_decision));
+  const double stop_distance = stoppingDistance(at_decision.q_dot.head<2>().norm());
+  bool in_execution = true;
+  verdict.execution_end_s = plan.back().t;
+  if (risk_ == nullptr) {
+    verdict.accepted = true;
+    return verdict;
+  }
+  const Eigen::Vector2d x0 = position(plan.front());
+  const GpPrediction here = risk_->gp().predict(x0, settings_.extrapolate_slope);
+  const double risk_here = risk_->metric().value(here.mean, here.stddev);
+  const double execution_bound = std::max(settings_.alpha, risk_here);
+  verdict.max_risk = risk_here;
+  verdict.max_risk_execution = risk_here;
+  verdict.max_risk_point = position(plan.front());
+  auto test = [&](const Eigen::Vector2d& p, double t) -> bool {
+    double r = risk_->risk(p);
+    if (in_execution && settings_.extrapolate_slope) {
+      r = std::max(r, risk_here + std::max(0.0, here.d_mean.dot(p - x0)));
+    }
+    if (r > verdict.max_risk) {
+      verdict.max_risk = r;
+      verdict.max_risk_point = p;
+    }
+    if (in_execution) verdict.max_risk_execution = std::max(verdict.max_risk_execution, r);
+    const double bound = in_execution ? execution_bound : settings_.alpha;
+    if (r > bound) {
+      fail(in_execution ? PlanTest::kRiskExecution : PlanTest::kRiskRemaining,
+           std::string(in_execution ? "the next move" : "the plan") + " reaches r = " +
+               formatNumber(r) + " > alpha " + formatNumber(settings_.alpha) + " at " +
+               formatPoint(p) + " (t = " + formatNumber(t) + " s)");
+      return false;
+    }
+    return true;
+  };
+  // Walk the plan in steps of at most risk_spacing_m; the execution span ends once the
+  // distance travelled after t_decision exceeds the stopping distance (plus one step, so the
+  // walk's discretisation never shortens it).
+  double past_decision_m = 0.0;
+  for (std::size_t i = 1; i < plan.size(); ++i) {
+    const Eigen::Vector2d a = position(plan[i - 1]);
+    const Eigen::Vector2d b = position(plan[i]);
+    const double length = (b - a).norm();
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / settings_.risk_spacing_m)));
+    for (int j = 1; j <= pieces; ++j) {
+      const double s = static_cast<double>(j) / pieces;
+      const double t = plan[i - 1].t + s * (plan[i].t - plan[i - 1].t);
+      if (in_execution && t > t_decision + 1e-9) {
+        past_decision_m += length / pieces;
+        if (past_decision_m > stop_distance + settings_.risk_spacing_m) {
+          in_execution = false;
+          verdict.execution_end_s = t;
+        }
+      }
+      if (!test(a + s * (b - a), t)) return verdict;
+    }
+    if (!settings_.risk_whole_plan && !in_execution) break;
+  }
+  verdict.accepted = true;
+  return verdict;
+}
+
+}  // namespace riskplan
