@@ -1,4 +1,4 @@
-// The reference batch problem (GPMP2's 2-D example, REFERENCE.md §12):
+// The reference batch problem (GPMP2's 2-D example, docs/math.md#reference-problem):
 //   10 m × 10 m world, SDF at 0.05 m cells, origin (0, 0), one circle r = 1.5 m at (5, 5);
 //   start (1, 1), goal (9, 9), both at rest; 50 support states (N = 49 intervals) over 10 s;
 //   Qc = I, σ_obs = 0.1, ε = 0.3, 5 interpolated checks per interval, straight-line init,

@@ -5,7 +5,7 @@ the plotter can be tested without the C++ side.
 Usage: /usr/bin/python3 tests/plot_fixture.py DIR [--steps N] [--robot point|car]
                                                   [--planner bitstar|igpmp2]
 
-The world is 10 m × 10 m with two hazard sources (REFERENCE.md §10 form, k = 100) and a
+The world is 10 m × 10 m with two hazard sources (docs/math.md#hazard-model form, k = 100) and a
 circular obstacle of radius 1 m. The robot follows a fixed curved path from the bottom-left
 to the top-right corner, samples g + noise at each step, and the belief is the CVaR of an
 actual squared-exponential GP posterior fitted to those samples, so the figures look like a
@@ -23,7 +23,7 @@ import numpy as np
 
 ALPHA = 30.0
 BETA = 0.05
-CVAR_FACTOR = 2.0627  # φ(z_β)/β for β = 0.05 (REFERENCE.md §7)
+CVAR_FACTOR = 2.0627  # φ(z_β)/β for β = 0.05 (docs/math.md#risk-metrics)
 NOISE_VARIANCE = 0.5
 SIGNAL_STD = 20.0
 LENGTH_SCALE = 1.3

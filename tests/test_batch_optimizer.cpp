@@ -153,7 +153,8 @@ TEST(TrajectoryOptimizer, RejectsBadSettings) {
   EXPECT_THROW(optimizer.optimize(t, t.numIntervals() + 1), std::invalid_argument);
 }
 
-// The reference problem (REFERENCE.md / GPMP2's example): 50 support states over 10 s.
+// The reference problem (docs/math.md#reference-problem, GPMP2's example): 50 support states
+// over 10 s.
 TEST(TrajectoryOptimizer, PointRobotAroundCentralObstacle) {
   const auto world = referenceWorld();
   const TrajectoryOptimizer optimizer(world, pointRobot());

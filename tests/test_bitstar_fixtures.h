@@ -47,8 +47,8 @@ inline World makeOpenWorld(const std::vector<RectangleObstacle>& boxes = {}) {
 
 inline RobotModel pointRobot() { return RobotModel(RobotType::kPoint, {{kRobotRadius, {0, 0}}}); }
 
-// A source (REFERENCE.md §10, k = 100, w = (1.1, 0.9)) whose peak is at `peak` (phase 0: the
-// peak sits 1.5 m above the orbit centre).
+// A source (docs/math.md#hazard-model, k = 100, w = (1.1, 0.9)) whose peak is at `peak`
+// (phase 0: the peak sits 1.5 m above the orbit centre).
 inline HazardSource sourceWithPeakAt(const Eigen::Vector2d& peak) {
   HazardSource s;
   s.gain = 100.0;

@@ -1,6 +1,6 @@
-// The line-integral cost J = ∫ f ds (REFERENCE.md §8) as BIT* sees it: the edge quadrature
-// against an independent fine integration, admissibility of the Euclidean heuristic, the lazy
-// risk grid's error, and BIT*'s reported path cost against the integral along its path.
+// The line-integral cost J = ∫ f ds (docs/math.md#line-integral) as BIT* sees it: the edge
+// quadrature against an independent fine integration, admissibility of the Euclidean heuristic,
+// the lazy risk grid's error, and BIT*'s reported path cost against the integral along its path.
 
 #include <gtest/gtest.h>
 

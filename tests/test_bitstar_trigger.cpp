@@ -1,5 +1,6 @@
-// ReplanTrigger (REFERENCE.md §9) on GPs filled by hand: fires when a sample reveals hazard on
-// the plan beyond the conservative snapshot bound, stays silent when samples confirm the belief.
+// ReplanTrigger (docs/math.md#event-trigger) on GPs filled by hand: fires when a sample
+// reveals hazard on the plan beyond the conservative snapshot bound, stays silent when samples
+// confirm the belief.
 
 #include <gtest/gtest.h>
 

@@ -71,7 +71,7 @@ TEST(GpMotionModel, RejectsBadInput) {
   EXPECT_THROW(gpInterpolationCoefficients(0.1, 0.0), std::invalid_argument);
 }
 
-// The closed form of REFERENCE.md §2 equals the defining formula
+// The closed form of docs/math.md#gp-interpolation equals the defining formula
 // Λ = Φ(τ) − Q(τ)Φ(Δ−τ)ᵀQ(Δ)⁻¹Φ(Δ), Ψ = Q(τ)Φ(Δ−τ)ᵀQ(Δ)⁻¹, for a non-identity Qc.
 TEST(GpMotionModel, ClosedFormInterpolationMatchesDefinition) {
   const double dt = 0.2041;

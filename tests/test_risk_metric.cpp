@@ -12,7 +12,7 @@
 namespace riskplan {
 namespace {
 
-constexpr double kTableTolerance = 1e-4;       // REFERENCE.md §7 prints 4 decimals
+constexpr double kTableTolerance = 1e-4;       // docs/math.md#risk-metrics prints 4 decimals
 constexpr double kRoundTripTolerance = 1e-12;  // relative, on Φ(Φ⁻¹(p)) = p
 
 double standardNormalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
@@ -23,7 +23,7 @@ struct TableRow {
   double cvar_coefficient;
 };
 
-// REFERENCE.md §7.
+// docs/math.md#risk-metrics.
 const std::vector<TableRow> kReferenceTable = {{0.01, 2.3263, 2.6652},
                                                {0.05, 1.6449, 2.0627},
                                                {0.10, 1.2816, 1.7550},

@@ -47,7 +47,7 @@ RiskCost::RiskCost(std::shared_ptr<const GaussianProcess> gp, RiskCostParameters
 // φ = α − r, r = μ + c_β σ, f = max(exp(−γφ), 1). Where φ < 0 (on the exponential part; on
 // the tangent part f is replaced by the constant e^c in these formulas):
 //   exact:        ∇f = γ f (∇μ + c_β ∇σ)
-//   conservative: (∇f)_j = γ f (∂μ/∂x_j + c_β sqrt(Cov[∂g/∂x]_jj))   (REFERENCE.md §8)
+//   conservative: (∇f)_j = γ f (∂μ/∂x_j + c_β sqrt(Cov[∂g/∂x]_jj))   (docs/math.md#risk-gradient)
 // and ∇f = 0 where φ ≥ 0 (f ≡ 1 there; at φ = 0 the one-sided zero is taken).
 RiskCostValue RiskCost::evaluate(const Eigen::Vector2d& x, bool with_gradient) const {
   const bool conservative = parameters_.gradient_form == RiskGradientForm::kConservative;

@@ -1,4 +1,4 @@
-// Risk line-integral objective for OMPL (REFERENCE.md §8–9).
+// Risk line-integral objective for OMPL (docs/math.md#line-integral).
 //
 // Quadrature: composite Simpson on an even n ≥ ceil(L/h) of equal segments. Its weights
 // (1, 4, 2, …, 4, 1)·L/(3n) are positive and sum to L, so the computed J is exactly L where

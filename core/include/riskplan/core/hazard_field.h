@@ -1,5 +1,5 @@
 #pragma once
-// Ground-truth hazard used in simulation (REFERENCE.md §10) and its noisy sensor.
+// Ground-truth hazard used in simulation (docs/math.md#hazard-model) and its noisy sensor.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -106,8 +106,8 @@ struct Igpmp2Settings {
   double obstacle_sigma = 0.1;       // σ_obs
   double obstacle_epsilon = 0.3;     // ε, m: safety margin of the hinge
   int interpolation_points = 5;      // obstacle/risk checks inside each interval
-  // σ_nh (car). 1e-2 rather than REFERENCE.md's 1e-3: the batch benchmark gives the same plan
-  // (slip 0.024 rad) in a third of the LM iterations.
+  // σ_nh (car). 1e-2 rather than 1e-3 (docs/math.md#nonholonomic): the batch benchmark gives
+  // the same plan (slip 0.024 rad) in a third of the LM iterations.
   double nonholonomic_sigma = 1e-2;
   double velocity_sigma = 0.1;       // m/s, σ of the speed-limit hinge (robot.max_speed set)
   int max_iterations = 100;          // Ceres iterations per (re)plan

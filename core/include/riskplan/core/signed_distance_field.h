@@ -1,5 +1,5 @@
 #pragma once
-// Signed distance field on a regular grid (REFERENCE.md §3).
+// Signed distance field on a regular grid (docs/math.md#sdf).
 
 #include <Eigen/Core>
 #include <vector>

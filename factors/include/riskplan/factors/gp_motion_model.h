@@ -1,6 +1,6 @@
 #pragma once
 // Constant-velocity Gaussian-process motion prior (white noise on acceleration),
-// REFERENCE.md §1–2. A support state is x = [q; q̇] ∈ R^{2d}; times in s.
+// docs/math.md#gp-prior, #gp-interpolation. A support state is x = [q; q̇] ∈ R^{2d}; times in s.
 //
 //   Φ(τ)   = [[I, τI], [0, I]]
 //   Q(τ)   = [[τ³/3·Qc, τ²/2·Qc], [τ²/2·Qc, τ·Qc]]

@@ -1,5 +1,5 @@
 #pragma once
-// Constant-velocity GP prior between consecutive support states (REFERENCE.md §1).
+// Constant-velocity GP prior between consecutive support states (docs/math.md#gp-prior).
 
 #include <ceres/sized_cost_function.h>
 

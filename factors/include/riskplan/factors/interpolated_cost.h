@@ -1,8 +1,9 @@
 #pragma once
 // Adapters that lift a user's cost on one configuration or state to the trajectory's parameter
-// blocks: at a GP-interpolated point between two support states (REFERENCE.md §2), or at one
-// support state. The user writes the cost and its Jacobian once, on the point; the chain rule
-// through Λ(τ), Ψ(τ) is done here (the plumbing of riskplan/optim/cost_term.h).
+// blocks: at a GP-interpolated point between two support states
+// (docs/math.md#gp-interpolation), or at one support state. The user writes the cost and its
+// Jacobian once, on the point; the chain rule through Λ(τ), Ψ(τ) is done here (the plumbing of
+// riskplan/optim/cost_term.h).
 
 #include <ceres/cost_function.h>
 

@@ -1,6 +1,7 @@
 #pragma once
 // Obstacle hinge cost at a GP-interpolated state between two support states
-// (REFERENCE.md §2–3), so thin obstacles cannot slip between support states.
+// (docs/math.md#gp-interpolation, #obstacle-hinge), so thin obstacles cannot slip between
+// support states.
 
 #include <ceres/cost_function.h>
 

@@ -1,6 +1,7 @@
 #pragma once
-// Risk cost at a GP-interpolated state between two support states (REFERENCE.md §2, §8), so
-// narrow hazard peaks cannot slip between support states.
+// Risk cost at a GP-interpolated state between two support states
+// (docs/math.md#gp-interpolation, #risk-factor), so narrow hazard peaks cannot slip between
+// support states.
 
 #include <ceres/sized_cost_function.h>
 

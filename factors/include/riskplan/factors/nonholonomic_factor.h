@@ -1,5 +1,5 @@
 #pragma once
-// "No sideways sliding" constraint of the car-like robot (REFERENCE.md §4).
+// "No sideways sliding" constraint of the car-like robot (docs/math.md#nonholonomic).
 
 #include <ceres/sized_cost_function.h>
 

@@ -1,5 +1,6 @@
 #pragma once
-// Obstacle hinge cost on the signed distance field at one support state (REFERENCE.md §3).
+// Obstacle hinge cost on the signed distance field at one support state
+// (docs/math.md#obstacle-hinge).
 
 #include <ceres/cost_function.h>
 

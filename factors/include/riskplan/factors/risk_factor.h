@@ -1,5 +1,5 @@
 #pragma once
-// The paper's risk cost as a least-squares factor at one support state (REFERENCE.md §8).
+// The paper's risk cost as a least-squares factor at one support state (docs/math.md#risk-factor).
 
 #include <ceres/sized_cost_function.h>
 
@@ -15,7 +15,7 @@ namespace riskplan {
 // dimensionless (f is). Parameter block: x (2d) = [q; q̇]; only p enters.
 // Jacobian: ∂r/∂p = ∇f/σ_risk with ∇f from RiskCost::evaluate in the form its parameters
 // select. With RiskGradientForm::kConservative that "Jacobian" is the paper's conservative
-// gradient, deliberately not the derivative of r (REFERENCE.md §8).
+// gradient, deliberately not the derivative of r (docs/math.md#risk-gradient).
 // The factor reads the GP through the shared RiskCost (which shares the GP), so samples the
 // owner adds between solves are seen by the next evaluation; the GP must not change during a
 // solve (Ceres may evaluate residual blocks concurrently).

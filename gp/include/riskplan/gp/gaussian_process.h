@@ -1,6 +1,6 @@
 #pragma once
 // Zero-mean Gaussian process over 2-D positions with a squared-exponential kernel
-// (REFERENCE.md §6), grown online one sample at a time.
+// (docs/math.md#gp-hazard), grown online one sample at a time.
 
 #include <Eigen/Core>
 #include <cstdint>

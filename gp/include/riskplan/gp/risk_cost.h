@@ -1,5 +1,5 @@
 #pragma once
-// The paper's risk cost (REFERENCE.md §8): φ(x) = α − r_β(ĝ(x)), f(x) = max(exp(−γφ), 1).
+// The paper's risk cost (docs/math.md#risk-cost): φ(x) = α − r_β(ĝ(x)), f(x) = max(exp(−γφ), 1).
 
 #include <Eigen/Core>
 #include <memory>

@@ -1,5 +1,5 @@
 #pragma once
-// Risk metrics over a Gaussian Z ~ N(μ, σ²), upper tail (REFERENCE.md §7).
+// Risk metrics over a Gaussian Z ~ N(μ, σ²), upper tail (docs/math.md#risk-metrics).
 // β is the tail probability: β = 0.05 is the 95 % level. Every metric here is linear in
 // (μ, σ): r = μ + c_β σ, so ∂r/∂μ = 1 and ∂r/∂σ = c_β.
 

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's Algorithm 1: risk-aware BIT* (OMPL 1.5) with event-triggered replanning
-// (REFERENCE.md §8–9), as an OnlinePlanner for the episode runner.
+// (docs/math.md#line-integral, #event-trigger), as an OnlinePlanner for the episode runner.
 //
 // Plan: BIT* in a RealVectorStateSpace(2) over the world bounds shrunk by the robot's bounding
 // radius, minimising J = ∫ f ds (RiskLineIntegral) from the robot's position to the goal within

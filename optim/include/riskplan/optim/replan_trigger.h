@@ -1,6 +1,6 @@
 #pragma once
-// Event trigger of the sampling-based planner (REFERENCE.md §9, the paper's "event-triggered
-// replanning"): replan when, at some state x̄ of the remaining plan,
+// Event trigger of the sampling-based planner (docs/math.md#event-trigger, the paper's
+// "event-triggered replanning"): replan when, at some state x̄ of the remaining plan,
 //
 //     r_β(ĝ*(x̄)) > r_β′(ĝ_n(x̄)),   β′ < β,
 //

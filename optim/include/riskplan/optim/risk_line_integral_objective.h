@@ -1,5 +1,5 @@
 #pragma once
-// The sampling-based planner's path cost (the paper's eq. (cost), REFERENCE.md §8):
+// The sampling-based planner's path cost (the paper's eq. (cost), docs/math.md#line-integral):
 //
 //     J(ς) = ∫_ς f(x) ds,   f(x) = max(exp(−γ(α − r_β(ĝ(x)))), 1) ≥ 1   (RiskCost)
 //

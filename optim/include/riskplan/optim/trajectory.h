@@ -1,5 +1,6 @@
 #pragma once
-// A GP trajectory: N + 1 support states x_i = [q_i; q̇_i] at t_i = iΔ (REFERENCE.md §1–2).
+// A GP trajectory: N + 1 support states x_i = [q_i; q̇_i] at t_i = iΔ
+// (docs/math.md#gp-prior, #gp-interpolation).
 
 #include <Eigen/Core>
 #include <vector>

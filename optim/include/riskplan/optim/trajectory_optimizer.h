@@ -1,6 +1,7 @@
 #pragma once
 // Batch GPMP2-style trajectory optimisation on Ceres, with the paper's risk factor, and the
-// independent plan report (REFERENCE.md §1–5, §8, §12).
+// independent plan report (docs/math.md#gp-prior to #held-states, #risk-factor,
+// #reference-problem).
 
 #include <ceres/types.h>
 

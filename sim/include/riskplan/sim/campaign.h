@@ -61,7 +61,7 @@ struct PoseRule {
 };
 
 // `hazard:` — the sources of the true hazard field; absent: the base scenario's sources.
-// Each source's parameters are drawn independently (HazardSource, REFERENCE.md §10).
+// Each source's parameters are drawn independently (HazardSource, docs/math.md#hazard-model).
 struct HazardRule {
   int min_sources = 1;
   int max_sources = 1;
