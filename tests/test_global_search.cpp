@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -139,6 +140,58 @@ TEST(GlobalSearch, CentralObstacleGivesOneCandidateEachSide) {
     EXPECT_LT(path.length_m, shortest * 1.03);
     EXPECT_NEAR(path.cost, path.length_m, 1e-9);  // f ≡ 1
     expectCollisionFree(world, pointRobot(), path, vec({1.0, 5.0}), vec({9.0, 5.0}));
+  }
+}
+
+// Two discs on the start–goal line: four classes (above/below each). Distinct classes are
+// checked independently: for paths with the same ends, the swept angles about a disc's centre
+// differ by 2π × (winding number of the loop they form), so some disc must show a 2π jump.
+TEST(GlobalSearch, TwoObstaclesGiveFourDistinctClasses) {
+  ObstacleSet obstacles;
+  obstacles.circles.push_back(CircleObstacle{Eigen::Vector2d(3.5, 5.0), 1.0});
+  obstacles.circles.push_back(CircleObstacle{Eigen::Vector2d(6.5, 5.0), 1.0});
+  const World world = makeWorld(rasterize(obstacles, Eigen::Vector2d::Zero(), 0.05, 200, 200));
+  GlobalSearchSettings settings;
+  settings.clearance_m = 0.3;
+  const GlobalSearchResult result = globalSearch(world, nullptr, {1.0, 5.0}, {9.0, 5.0}, settings);
+  ASSERT_TRUE(result.ok()) << result.message;
+  ASSERT_EQ(result.holes.size(), 2u);
+  ASSERT_EQ(result.paths.size(), 4u);
+  std::vector<std::vector<double>> swept;
+  for (const GlobalPath& path : result.paths) {
+    swept.push_back({sweptAngle(path.waypoints, obstacles.circles[0].centre),
+                     sweptAngle(path.waypoints, obstacles.circles[1].centre)});
+    expectCollisionFree(world, pointRobot(), path, vec({1.0, 5.0}), vec({9.0, 5.0}));
+  }
+  for (std::size_t a = 0; a < swept.size(); ++a) {
+    EXPECT_LE(result.paths[a > 0 ? a - 1 : 0].cost, result.paths[a].cost);
+    for (std::size_t b = a + 1; b < swept.size(); ++b) {
+      const double jump =
+          std::max(std::abs(swept[a][0] - swept[b][0]), std::abs(swept[a][1] - swept[b][1]));
+      EXPECT_NEAR(jump, 2.0 * kPi, 1e-6) << "paths " << a << " and " << b;
+    }
+  }
+}
+
+// With blocked_cost_threshold = +∞ the cost is evaluated lazily; f = +∞ still blocks.
+TEST(GlobalSearch, InfiniteCostBlocks) {
+  const World world = freeWorld();
+  const auto cost = [](const Eigen::Vector2d& p) {
+    return (p - Eigen::Vector2d(5.0, 5.0)).norm() < 1.0 ? std::numeric_limits<double>::infinity()
+                                                        : 1.0;
+  };
+  const GlobalSearchResult result = globalSearch(world, cost, {1.0, 5.0}, {9.0, 5.0});
+  ASSERT_TRUE(result.ok()) << result.message;
+  EXPECT_LT(result.cost_evaluations, static_cast<long>(result.grid_width) * result.grid_height);
+  for (const GlobalPath& path : result.paths) {
+    EXPECT_TRUE(std::isfinite(path.cost));
+    for (double s = 0.0; s <= 1.0; s += 1e-3) {
+      for (std::size_t m = 1; m < path.waypoints.size(); ++m) {
+        const Eigen::Vector2d p =
+            path.waypoints[m - 1] + s * (path.waypoints[m] - path.waypoints[m - 1]);
+        EXPECT_GE((p - Eigen::Vector2d(5.0, 5.0)).norm(), 1.0);
+      }
+    }
   }
 }
 
