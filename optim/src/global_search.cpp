@@ -355,14 +355,11 @@ struct Candidate {
   std::vector<int> signature;
 };
 
-GlobalPath smoothPath(SearchGrid& grid, const Candidate& candidate,
-                      const std::vector<HomotopyHole>& holes, double tolerance) {
-  // Drop repeated points (the start or goal may sit on its cell centre).
-  std::vector<Eigen::Vector2d> raw;
-  for (const Eigen::Vector2d& p : candidate.raw) {
-    if (raw.empty() || (p - raw.back()).norm() > 0.0) raw.push_back(p);
-  }
-  if (raw.size() == 1) raw.push_back(raw.front());
+// One greedy string-pulling pass: from each anchor, the farthest point whose shortcut is
+// clear, crosses the cuts as the replaced sub-path does (same class) and costs at most
+// (1 + tolerance) × that sub-path. Consecutive points are always kept as they are.
+std::vector<Eigen::Vector2d> pullString(SearchGrid& grid, const std::vector<Eigen::Vector2d>& raw,
+                                        const std::vector<HomotopyHole>& holes, double tolerance) {
   const std::size_t n = raw.size();
   const std::size_t num_holes = holes.size();
   std::vector<double> prefix_cost(n, 0.0);
@@ -373,7 +370,6 @@ GlobalPath smoothPath(SearchGrid& grid, const Candidate& candidate,
                 prefix_crossings.begin() + m * num_holes);
     addCrossings(raw[m - 1], raw[m], holes, prefix_crossings.data() + m * num_holes);
   }
-  // A shortcut i→j must be clear, cross the cuts as raw[i..j] does, and not cost much more.
   std::vector<int> crossings(num_holes);
   auto acceptable = [&](std::size_t i, std::size_t j) {
     std::fill(crossings.begin(), crossings.end(), 0);
@@ -388,22 +384,61 @@ GlobalPath smoothPath(SearchGrid& grid, const Candidate& candidate,
     return grid.segmentCost(raw[i], raw[j]) <=
            (1.0 + tolerance) * (prefix_cost[j] - prefix_cost[i]);
   };
-
-  GlobalPath path;
-  path.signature = candidate.signature;
-  path.grid_cost = prefix_cost.back();
-  path.waypoints.push_back(raw.front());
+  std::vector<Eigen::Vector2d> pulled{raw.front()};
   std::size_t i = 0;
   while (i + 1 < n) {
     std::size_t next = i + 1;
     if (n - 1 > i + 1 && acceptable(i, n - 1)) {
       next = n - 1;
     } else {
-      for (std::size_t j = i + 2; j + 1 < n && acceptable(i, j); ++j) next = j;
+      // Gallop (i + 2, i + 3, i + 5, i + 9, ...) to the first unacceptable point, then bisect:
+      // O(log n) segment checks per anchor instead of O(n). Acceptability is not strictly
+      // monotone in j, so this finds a good, not always the farthest, shortcut.
+      std::size_t bad = n - 1;
+      for (std::size_t step = 1; i + 1 + step < n - 1; step *= 2) {
+        if (!acceptable(i, i + 1 + step)) {
+          bad = i + 1 + step;
+          break;
+        }
+        next = i + 1 + step;
+      }
+      while (bad - next > 1) {
+        const std::size_t mid = next + (bad - next) / 2;
+        (acceptable(i, mid) ? next : bad) = mid;
+      }
     }
-    path.waypoints.push_back(raw[next]);
+    pulled.push_back(raw[next]);
     i = next;
   }
+  return pulled;
+}
+
+// Two passes: on the grid path, then on the first result resampled at ≤ res, so that corners
+// left at cell centres can slide along the pulled segments.
+GlobalPath smoothPath(SearchGrid& grid, const Candidate& candidate,
+                      const std::vector<HomotopyHole>& holes, double tolerance) {
+  // Drop repeated points (the start or goal may sit on its cell centre).
+  std::vector<Eigen::Vector2d> raw;
+  for (const Eigen::Vector2d& p : candidate.raw) {
+    if (raw.empty() || (p - raw.back()).norm() > 0.0) raw.push_back(p);
+  }
+  if (raw.size() == 1) raw.push_back(raw.front());
+  GlobalPath path;
+  path.signature = candidate.signature;
+  for (std::size_t m = 1; m < raw.size(); ++m)
+    path.grid_cost += grid.segmentCost(raw[m - 1], raw[m]);
+
+  const std::vector<Eigen::Vector2d> first = pullString(grid, raw, holes, tolerance);
+  std::vector<Eigen::Vector2d> resampled{first.front()};
+  for (std::size_t m = 1; m < first.size(); ++m) {
+    const int steps = std::max(
+        1, static_cast<int>(std::ceil((first[m] - first[m - 1]).norm() / grid.resolution())));
+    for (int s = 1; s <= steps; ++s) {
+      resampled.push_back(first[m - 1] +
+                          (first[m] - first[m - 1]) * (static_cast<double>(s) / steps));
+    }
+  }
+  path.waypoints = pullString(grid, resampled, holes, tolerance);
   for (std::size_t m = 1; m < path.waypoints.size(); ++m) {
     path.cost += grid.segmentCost(path.waypoints[m - 1], path.waypoints[m]);
     path.length_m += (path.waypoints[m] - path.waypoints[m - 1]).norm();
