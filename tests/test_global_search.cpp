@@ -28,6 +28,14 @@ constexpr int kDenseCheckPointsPerInterval = 20;
 constexpr double kMaxHeadingStepRad = 0.35;  // between consecutive interior support states
 constexpr double kSpeedTolerance = 1e-9;
 
+// Default settings with a budget no test run reaches (sanitiser builds, a loaded machine), so
+// outcomes never depend on timing; speed is the benchmark's business.
+GlobalSearchSettings untimedSettings() {
+  GlobalSearchSettings settings;
+  settings.time_budget_s = 60.0;
+  return settings;
+}
+
 World centralObstacleWorld() { return makeWorld(testing::referenceOccupancy()); }
 
 World freeWorld() { return makeWorld(OccupancyGrid(Eigen::Vector2d::Zero(), 0.05, 200, 200)); }
@@ -107,7 +115,7 @@ TEST(GlobalSearch, CentralObstacleGivesOneCandidateEachSide) {
   const World world = centralObstacleWorld();
   const Eigen::Vector2d start(1.0, 5.0);
   const Eigen::Vector2d goal(9.0, 5.0);
-  GlobalSearchSettings settings;
+  GlobalSearchSettings settings = untimedSettings();
   settings.clearance_m = 0.35;
   const GlobalSearchResult result = globalSearch(world, nullptr, start, goal, settings);
   ASSERT_TRUE(result.ok()) << result.message;
@@ -151,7 +159,7 @@ TEST(GlobalSearch, TwoObstaclesGiveFourDistinctClasses) {
   obstacles.circles.push_back(CircleObstacle{Eigen::Vector2d(3.5, 5.0), 1.0});
   obstacles.circles.push_back(CircleObstacle{Eigen::Vector2d(6.5, 5.0), 1.0});
   const World world = makeWorld(rasterize(obstacles, Eigen::Vector2d::Zero(), 0.05, 200, 200));
-  GlobalSearchSettings settings;
+  GlobalSearchSettings settings = untimedSettings();
   settings.clearance_m = 0.3;
   const GlobalSearchResult result = globalSearch(world, nullptr, {1.0, 5.0}, {9.0, 5.0}, settings);
   ASSERT_TRUE(result.ok()) << result.message;
@@ -180,7 +188,8 @@ TEST(GlobalSearch, InfiniteCostBlocks) {
     return (p - Eigen::Vector2d(5.0, 5.0)).norm() < 1.0 ? std::numeric_limits<double>::infinity()
                                                         : 1.0;
   };
-  const GlobalSearchResult result = globalSearch(world, cost, {1.0, 5.0}, {9.0, 5.0});
+  const GlobalSearchResult result =
+      globalSearch(world, cost, {1.0, 5.0}, {9.0, 5.0}, untimedSettings());
   ASSERT_TRUE(result.ok()) << result.message;
   EXPECT_LT(result.cost_evaluations, static_cast<long>(result.grid_width) * result.grid_height);
   for (const GlobalPath& path : result.paths) {
@@ -197,7 +206,7 @@ TEST(GlobalSearch, InfiniteCostBlocks) {
 
 TEST(GlobalSearch, CarPathsAreCollisionFree) {
   const World world = centralObstacleWorld();
-  GlobalSearchSettings settings;
+  GlobalSearchSettings settings = untimedSettings();
   settings.clearance_m = carRobot().boundingRadius() + 0.1;
   const GlobalSearchResult result = globalSearch(world, nullptr, {1.0, 1.0}, {9.0, 8.5}, settings);
   ASSERT_TRUE(result.ok()) << result.message;
@@ -211,7 +220,7 @@ TEST(GlobalSearch, BestPathAvoidsHazardOnTheStraightLine) {
   const World world = freeWorld();
   const Eigen::Vector2d start(1.0, 5.0);
   const Eigen::Vector2d goal(9.0, 5.0);
-  GlobalSearchSettings settings;
+  GlobalSearchSettings settings = untimedSettings();
   settings.clearance_m = 0.3;
   const GlobalSearchResult result = globalSearch(world, hazardCost, start, goal, settings);
   ASSERT_TRUE(result.ok()) << result.message;
@@ -238,7 +247,7 @@ TEST(GlobalSearch, BestPathAvoidsHazardOnTheStraightLine) {
 
 TEST(GlobalSearch, HazardAboveThresholdIsAHole) {
   const World world = freeWorld();
-  GlobalSearchSettings settings;
+  GlobalSearchSettings settings = untimedSettings();
   settings.blocked_cost_threshold = 10.0;
   const GlobalSearchResult result =
       globalSearch(world, hazardCost, {1.0, 5.0}, {9.0, 5.0}, settings);
@@ -268,7 +277,8 @@ TEST(GlobalSearch, GoalInsideAClosedBoxIsUnreachable) {
   box.rectangles.push_back({{5.85, 7.0}, {0.3, 2.6}, 0.0});
   box.rectangles.push_back({{8.15, 7.0}, {0.3, 2.6}, 0.0});
   const World world = makeWorld(rasterize(box, Eigen::Vector2d::Zero(), 0.05, 200, 200));
-  const GlobalSearchResult result = globalSearch(world, nullptr, {1.0, 1.0}, {7.0, 7.0});
+  const GlobalSearchResult result =
+      globalSearch(world, nullptr, {1.0, 1.0}, {7.0, 7.0}, untimedSettings());
   EXPECT_EQ(result.status, GlobalSearchStatus::kUnreachable);
   EXPECT_TRUE(result.paths.empty());
   EXPECT_NE(result.message.find("not connected"), std::string::npos) << result.message;
@@ -281,7 +291,8 @@ TEST(GlobalSearch, GoalInsideAForbiddenRingIsUnreachable) {
     const double r = (p - goal).norm();
     return r > 0.8 && r < 1.2;
   };
-  const GlobalSearchResult result = globalSearch(world, nullptr, {1.0, 1.0}, goal, {}, ring);
+  const GlobalSearchResult result =
+      globalSearch(world, nullptr, {1.0, 1.0}, goal, untimedSettings(), ring);
   EXPECT_EQ(result.status, GlobalSearchStatus::kUnreachable);
   EXPECT_TRUE(result.paths.empty());
   EXPECT_NE(result.message.find("forbidden"), std::string::npos) << result.message;
@@ -289,16 +300,17 @@ TEST(GlobalSearch, GoalInsideAForbiddenRingIsUnreachable) {
 
 TEST(GlobalSearch, BlockedStartOrGoalIsReported) {
   const World world = centralObstacleWorld();
-  GlobalSearchResult result = globalSearch(world, nullptr, {5.0, 5.0}, {9.0, 9.0});
+  GlobalSearchResult result =
+      globalSearch(world, nullptr, {5.0, 5.0}, {9.0, 9.0}, untimedSettings());
   EXPECT_EQ(result.status, GlobalSearchStatus::kStartBlocked);
   EXPECT_NE(result.message.find("start"), std::string::npos);
   EXPECT_NE(result.message.find("obstacle"), std::string::npos) << result.message;
 
-  result = globalSearch(world, nullptr, {1.0, 1.0}, {11.0, 9.0});
+  result = globalSearch(world, nullptr, {1.0, 1.0}, {11.0, 9.0}, untimedSettings());
   EXPECT_EQ(result.status, GlobalSearchStatus::kGoalBlocked);
   EXPECT_NE(result.message.find("outside"), std::string::npos) << result.message;
 
-  result = globalSearch(world, nullptr, {1.0, 1.0}, {9.0, 9.0}, {},
+  result = globalSearch(world, nullptr, {1.0, 1.0}, {9.0, 9.0}, untimedSettings(),
                         [](const Eigen::Vector2d& p) { return p.x() > 8.5; });
   EXPECT_EQ(result.status, GlobalSearchStatus::kGoalBlocked);
   EXPECT_EQ(toString(result.status), "goal blocked");
@@ -306,7 +318,7 @@ TEST(GlobalSearch, BlockedStartOrGoalIsReported) {
 
 TEST(GlobalSearch, CorridorCandidatesUseDifferentGaps) {
   const World world = corridorWorld();
-  GlobalSearchSettings settings;
+  GlobalSearchSettings settings = untimedSettings();
   settings.clearance_m = 0.3;
   const GlobalSearchResult result = globalSearch(world, nullptr, {1.0, 1.0}, {9.0, 9.0}, settings);
   ASSERT_TRUE(result.ok()) << result.message;
@@ -327,8 +339,7 @@ TEST(GlobalSearch, Deterministic) {
   const auto cost = [](const Eigen::Vector2d& p) {
     return 1.0 + 5.0 * std::exp(-(p - Eigen::Vector2d(7.2, 5.8)).squaredNorm());
   };
-  GlobalSearchSettings settings;
-  settings.time_budget_s = 10.0;  // never the limit, so the result cannot depend on timing
+  GlobalSearchSettings settings = untimedSettings();
   const GlobalSearchResult a = globalSearch(world, cost, {1.0, 1.0}, {9.0, 9.0}, settings);
   const GlobalSearchResult b = globalSearch(world, cost, {1.0, 1.0}, {9.0, 9.0}, settings);
   ASSERT_TRUE(a.ok());
@@ -348,15 +359,27 @@ TEST(GlobalSearch, CostIsEvaluatedOncePerCell) {
     ++calls;
     return hazardCost(p);
   };
-  const GlobalSearchResult result = globalSearch(world, counting, {1.0, 5.0}, {9.0, 5.0});
+  const GlobalSearchResult result =
+      globalSearch(world, counting, {1.0, 5.0}, {9.0, 5.0}, untimedSettings());
   ASSERT_TRUE(result.ok());
   EXPECT_EQ(calls, result.cost_evaluations);
   EXPECT_LE(calls, static_cast<long>(result.grid_width) * result.grid_height);
 }
 
+TEST(GlobalSearch, ExhaustedBudgetIsReported) {
+  GlobalSearchSettings settings;
+  settings.time_budget_s = 1e-9;  // spent before the first budget check (after 64 states)
+  const GlobalSearchResult result =
+      globalSearch(centralObstacleWorld(), nullptr, {1.0, 1.0}, {9.0, 9.0}, settings);
+  EXPECT_EQ(result.status, GlobalSearchStatus::kTimeBudgetExceeded);
+  EXPECT_TRUE(result.budget_exhausted);
+  EXPECT_TRUE(result.paths.empty());
+  EXPECT_NE(result.message.find("budget"), std::string::npos) << result.message;
+}
+
 TEST(GlobalSearch, RejectsBadInputs) {
   const World world = freeWorld();
-  GlobalSearchSettings settings;
+  GlobalSearchSettings settings = untimedSettings();
   settings.resolution_m = 0.0;
   EXPECT_THROW(globalSearch(world, nullptr, {1.0, 1.0}, {9.0, 9.0}, settings),
                std::invalid_argument);
@@ -384,7 +407,7 @@ double polylineTurning(const std::vector<Eigen::Vector2d>& polyline, double star
 
 TEST(GlobalSearch, CarInitialTrajectoryFollowsTheTangents) {
   const World world = centralObstacleWorld();
-  GlobalSearchSettings settings;
+  GlobalSearchSettings settings = untimedSettings();
   settings.clearance_m = 0.5;
   const GlobalSearchResult result = globalSearch(world, nullptr, {1.0, 5.0}, {9.0, 5.0}, settings);
   ASSERT_TRUE(result.ok()) << result.message;
@@ -426,7 +449,8 @@ TEST(GlobalSearch, CarInitialTrajectoryFollowsTheTangents) {
 
 TEST(GlobalSearch, PointInitialTrajectoryMatchesThePath) {
   const World world = centralObstacleWorld();
-  const GlobalSearchResult result = globalSearch(world, nullptr, {1.0, 1.0}, {9.0, 9.0});
+  const GlobalSearchResult result =
+      globalSearch(world, nullptr, {1.0, 1.0}, {9.0, 9.0}, untimedSettings());
   ASSERT_TRUE(result.ok()) << result.message;
   const Trajectory t =
       initialTrajectoryFromPath(result.paths[0], vec({1.0, 1.0}), vec({9.0, 9.0}), 40, 1.0);

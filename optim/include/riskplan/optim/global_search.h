@@ -20,12 +20,13 @@
 // lowest-then-leftmost cell, and a cut: the upward ray {x = P_k.x, y > P_k.y}. The signature of
 // a path is the vector of its signed crossing counts with the cuts,
 //   h_k = Σ_crossings (+1 moving −x, i.e. counter-clockwise about P_k; −1 moving +x),
-// which for paths with the same end points equals the winding number of the closed loop
-// (path₁ followed by reversed path₂) about P_k: two paths with equal h are homologous in the
-// plane minus the holes, paths either side of a hole differ in h_k (Bhattacharya et al.,
-// "Topological constraints in search-based robot path planning", 2012, use the same
-// H-signature). No free grid edge passes through P_k (its cell is blocked and P_k is an edge
-// midpoint), so h is well defined on grid paths.
+// For two paths with the same end points, h_k(path₁) − h_k(path₂) is the winding number about
+// P_k of the loop path₁ · reversed path₂, i.e. (swept angle₁ − swept angle₂)/2π: paths with
+// equal h are homologous in the plane minus the P_k, paths either side of a hole differ in h_k
+// (the H-signature of Bhattacharya et al., "Topological constraints in search-based robot path
+// planning", Auton. Robots 2012, in its ray-crossing form). No free grid edge passes through
+// P_k (its cell is blocked and P_k is an edge midpoint), so h is well defined on grid paths.
+// Blocked components that touch each other form one hole: paths cannot pass between them.
 //
 // Search. A* on the homotopy-augmented graph, state = (cell, h): each move updates h by the
 // cuts it crosses, and the first time the goal is popped with a new h is the cheapest path of
@@ -34,11 +35,13 @@
 // time_budget_s. States with some |h_k| > 1 (a path that winds once round a hole) are pruned:
 // such a loop is never a useful candidate and the pruning keeps the state space finite.
 //
-// Smoothing. Greedy string pulling on the grid path: from each anchor the farthest waypoint is
-// taken for which the straight segment stays in free cells with SDF ≥ clearance_m at every
-// sample (step res/4), crosses the cuts exactly as the replaced sub-path does (same class), and
-// costs at most (1 + smoothing_cost_tolerance) × the sub-path. J and lengths are reported on
-// the smoothed polyline, with f interpolated bilinearly between cached cell-centre values.
+// Smoothing. Greedy string pulling, twice (on the grid path, then on the result resampled at
+// ≤ res): from each anchor, a far waypoint (galloping then bisection) for which the straight
+// segment stays in free cells with SDF ≥ clearance_m at every sample (step res/4), crosses the
+// cuts exactly as the replaced sub-path does (same class), and costs at most
+// (1 + smoothing_cost_tolerance) × the sub-path. J and lengths are reported on the smoothed
+// polyline, with f interpolated bilinearly between cached cell-centre values (trapezoid rule,
+// step res/4); a few % of the true ∫ f ds for a field smooth on the scale of res.
 //
 // Clearance of grid edges: SDF is 1-Lipschitz, so an unsmoothed edge between centres with
 // SDF ≥ c stays at SDF ≥ c − res/√2; include that in clearance_m's margin at coarse resolution.
@@ -64,6 +67,8 @@ struct GlobalSearchSettings {
   double resolution_m = 0.1;
   double clearance_m = 0.3;  // robot radius + margin, m
   int max_candidates = 4;    // distinct homotopy classes returned, at most
+  // Wall-clock cap on the whole call, checked during the search; the grid build (one f per
+  // free cell when blocked_cost_threshold is finite) is not interrupted.
   double time_budget_s = 0.05;
   // Cells with f ≥ threshold are blocked and count as obstacles for the homotopy classes.
   // Finite: f is evaluated at every free cell up front (the components must be known before
