@@ -18,6 +18,27 @@ test_small_inverted.png + yaml: the inverted image (255 − v) with negate: 1, w
 corridor.png (200 × 200 px, 0.05 m, origin [0, 0]): a 10 m × 10 m world split by a wall at
   y ∈ [4.5, 5.5] across the full width, with gaps at x ∈ [2.0, 3.5] and x ∈ [6.5, 8.0]. A robot
   going from (1, 1) to (9, 9) must pass through one of the gaps.
+office.png (280 × 200 px, 0.05 m, origin [0, 0]): a 14 m × 10 m office floor, walls
+  everywhere except the carved-out free space (world coordinates, metres):
+  - main corridor x ∈ [0.4, 13.6], y ∈ [4.2, 5.8] (1.6 m wide): the direct west–east route;
+  - a cross junction at its middle: a north branch x ∈ [6.2, 7.8], y ∈ [5.8, 8.0] to the north
+    corridor and a south branch x ∈ [6.2, 7.8], y ∈ [2.6, 4.2] into a dead-end south hall
+    x ∈ [3.0, 11.0], y ∈ [0.4, 2.6];
+  - the loop around the blocks of rooms: west and east corridors x ∈ [0.4, 2.0] and
+    x ∈ [12.0, 13.6], y ∈ [4.2, 9.6], joined by the north corridor x ∈ [0.4, 13.6],
+    y ∈ [8.0, 9.6] (1.6 m wide everywhere);
+  - two dead-end rooms between the main and the north corridor: x ∈ [2.3, 5.9],
+    y ∈ [6.1, 7.7] with a 1 m door x ∈ [3.6, 4.6] onto the main corridor, and
+    x ∈ [8.1, 11.7], y ∈ [6.1, 7.7] with a 1 m door x ∈ [9.4, 10.4] onto the north corridor.
+  From (1.2, 5) to (12.8, 5) the direct route (11.6 m) passes the junction at (7, 5); the
+  loop by the west, north and east corridors (≈ 19 m) keeps > 3 m from it.
+junction.png (240 × 240 px, 0.05 m, origin [0, 0]): a 12 m × 12 m cross junction inside a
+  square ring road. Free: the horizontal arm x ∈ [0.4, 11.6], y ∈ [5.2, 6.8], the vertical
+  arm x ∈ [5.2, 6.8], y ∈ [0.4, 11.6] (both 1.6 m wide, crossing at (6, 6)), and the ring
+  of points whose Chebyshev distance max(|x − 6|, |y − 6|) from the centre lies in
+  [2.8, 4.4] (1.6 m wide, centre line at 3.6). From the west arm to the east arm the direct
+  route crosses the junction; the north or south half of the ring is the longer loop, at
+  least 2.8 m from the centre.
 """
 import os
 import struct
@@ -86,6 +107,49 @@ def corridor_map():
     return rows
 
 
+def carved_map(width_m, height_m, res, is_free):
+    """Occupied everywhere except the pixels whose centre satisfies is_free(x, y)."""
+    width, height = int(round(width_m / res)), int(round(height_m / res))
+    rows = [[OCCUPIED] * width for _ in range(height)]
+    for r in range(height):
+        y = (height - 1 - r + 0.5) * res  # centre of the pixel, row 0 at the top
+        for c in range(width):
+            if is_free((c + 0.5) * res, y):
+                rows[r][c] = FREE
+    return rows
+
+
+def in_boxes(x, y, boxes):
+    return any(x0 <= x <= x1 and y0 <= y <= y1 for x0, x1, y0, y1 in boxes)
+
+
+OFFICE_FREE = [  # (x0, x1, y0, y1), metres
+    (0.4, 13.6, 4.2, 5.8),   # main corridor (direct route)
+    (6.2, 7.8, 5.8, 8.0),    # junction: north branch
+    (6.2, 7.8, 2.6, 4.2),    # junction: south branch
+    (3.0, 11.0, 0.4, 2.6),   # south hall (dead end)
+    (0.4, 2.0, 4.2, 9.6),    # west corridor of the loop
+    (12.0, 13.6, 4.2, 9.6),  # east corridor of the loop
+    (0.4, 13.6, 8.0, 9.6),   # north corridor of the loop
+    (2.3, 5.9, 6.1, 7.7),    # room, door onto the main corridor
+    (3.6, 4.6, 5.8, 6.1),
+    (8.1, 11.7, 6.1, 7.7),   # room, door onto the north corridor
+    (9.4, 10.4, 7.7, 8.0),
+]
+
+
+def office_map():
+    return carved_map(14.0, 10.0, 0.05, lambda x, y: in_boxes(x, y, OFFICE_FREE))
+
+
+def junction_map():
+    def free(x, y):
+        arms = in_boxes(x, y, [(0.4, 11.6, 5.2, 6.8), (5.2, 6.8, 0.4, 11.6)])
+        return arms or 2.8 <= max(abs(x - 6.0), abs(y - 6.0)) <= 4.4
+
+    return carved_map(12.0, 12.0, 0.05, free)
+
+
 def main():
     small = small_map()
     write_pgm(os.path.join(HERE, "test_small.pgm"), small)
@@ -98,6 +162,11 @@ def main():
 
     write_png(os.path.join(HERE, "corridor.png"), corridor_map())
     write_yaml(os.path.join(HERE, "corridor.yaml"), "corridor.png", 0.05, (0.0, 0.0), 0)
+
+    write_png(os.path.join(HERE, "office.png"), office_map())
+    write_yaml(os.path.join(HERE, "office.yaml"), "office.png", 0.05, (0.0, 0.0), 0)
+    write_png(os.path.join(HERE, "junction.png"), junction_map())
+    write_yaml(os.path.join(HERE, "junction.yaml"), "junction.png", 0.05, (0.0, 0.0), 0)
 
 
 if __name__ == "__main__":
