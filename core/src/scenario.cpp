@@ -30,6 +30,7 @@
 #include <utility>
 
 #include "riskplan/core/collision_checker.h"
+#include "riskplan/core/text_input.h"
 
 namespace riskplan {
 namespace {
@@ -43,6 +44,35 @@ constexpr double kMaxCells = 2.5e7;
 // rounded up to one more cell by floating-point noise.
 constexpr double kCellCountSlack = 1e-6;
 constexpr int kMaxSupportStates = 100000;
+
+// The run budget (docs/scenarios.md, "Size limits"): what one replay may need, about 2 GB of
+// memory. Each limit is on the product that decides memory or time, estimated from the file
+// alone; a value past a kMax* is an error, past a kWarn* a warning (slow but runs).
+constexpr double kControlPeriodS = 0.01;         // SimulatorSettings::control_period_s
+constexpr double kMaxSimulatorSteps = 1e6;       // executed states: mission time / 10 ms
+constexpr double kReferencePointsPerInterval = 21;  // IncrementalPlannerSettings, + the support
+constexpr double kMaxStoredPlanSamples = 1e7;    // every step keeps its remaining plan
+constexpr double kMaxResidualBlocks = 1e6;       // Ceres residual blocks of one window
+constexpr double kWarnResidualBlocks = 1e5;
+constexpr double kMaxSphereChecks = 5e6;         // (states × checks) × spheres per window
+constexpr double kWarnSphereChecks = 1e6;
+constexpr int kMaxInterpolationPoints = 1000;
+constexpr std::size_t kMaxSpheres = 10000;
+constexpr std::size_t kWarnSpheres = 100;
+constexpr int kMaxSamplesPerBatch = 100000;
+constexpr int kWarnSamplesPerBatch = 10000;
+constexpr double kWarnBudgetS = 60.0;            // BIT* per (re)plan, with no iteration cap
+constexpr double kMaxEdgeSamples = 1e6;          // world diagonal / edge_resolution
+constexpr double kWarnEdgeSamples = 1e4;
+constexpr double kMaxGpSamples = 5000;           // GP Cholesky factor: n² doubles, twice
+constexpr double kWarnGpSamples = 1000;
+constexpr int kMaxBitStarSteps = 2000;           // the episode's step cap for BIT*
+constexpr double kBitStarStepM = 0.25;           // BitStarPlannerSettings::step_distance_m
+constexpr double kMaxFieldCellSteps = 1e8;       // belief field cells written × steps
+constexpr double kWarnFieldCellSteps = 1e7;
+constexpr int kMaxSnapshots = 1000;
+constexpr int kWarnIterations = 1000;
+constexpr double kWarnBeta = 1e-6;
 
 std::string oneLine(std::string text) {
   std::replace(text.begin(), text.end(), '\n', ' ');
@@ -78,6 +108,13 @@ std::string formatNumber(double value) {
 std::string formatMeasure(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.3g", value);
+  return buffer;
+}
+
+// A count: exact up to 10⁹, then three significant digits.
+std::string formatCount(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), value < 1e9 ? "%.0f" : "%.3g", value);
   return buffer;
 }
 
@@ -724,9 +761,56 @@ class Checker {
   void checkRisk() const;
   void checkPlanner() const;
   void checkOutputsAndExpect() const;
+  void checkBudget() const;
 
   const Scenario& scenario_;
 };
+
+// What a run of the scenario will need, estimated from the file (see the kMax* constants).
+struct RunEstimate {
+  double mission_time_s = 0.0;   // iGPMP2: duration; BIT*: straight line / speed
+  double simulator_steps = 0.0;  // executed states
+  double steps = 0.0;            // planning steps (one belief field each)
+  double stored_plan_samples = 0.0;
+  double residual_blocks = 0.0;
+  double sphere_checks = 0.0;
+  double edge_samples = 0.0;
+  double gp_samples = 0.0;
+  double field_cells = 0.0;
+};
+
+RunEstimate estimateRun(const Scenario& s) {
+  RunEstimate e;
+  const double straight = (s.goal.position - s.start.position).norm();
+  const bool bitstar = s.planner.type == PlannerKind::kBitStar;
+  const double spacing = s.sensor.spacing;
+  if (bitstar) {
+    // As makeBitStar: the speed limit, or the straight line over the duration (at least 0.1).
+    const double speed =
+        s.robot.max_speed_mps.value_or(std::max(0.1, straight / s.duration_s));
+    const double step_m = spacing > 0.0 ? spacing : kBitStarStepM;
+    e.mission_time_s = straight / speed;
+    e.steps = std::min<double>(kMaxBitStarSteps, std::ceil(straight / step_m) + 1);
+    e.stored_plan_samples = 0.0;  // BIT*'s plans are short polylines
+  } else {
+    const double n = s.planner.igpmp2.support_states;
+    e.mission_time_s = s.duration_s;
+    e.steps = n + 1;
+    e.stored_plan_samples = n * (n + 1) / 2 * kReferencePointsPerInterval;
+    const double m = s.planner.igpmp2.interpolation_points;
+    e.residual_blocks = n * (2 * m + 3);
+    e.sphere_checks = n * (m + 1) * static_cast<double>(s.robot.spheres.size());
+  }
+  e.simulator_steps = e.mission_time_s / kControlPeriodS;
+  // One reading per step, or one per `spacing` of path (at most one per executed state).
+  e.gp_samples = spacing > 0.0 ? std::min(e.simulator_steps, straight / spacing) + 1 : e.steps;
+  if (bitstar && spacing > 0.0) e.gp_samples = std::max(e.gp_samples, e.steps);
+  const Eigen::Vector2d extent = s.world.bounds.max - s.world.bounds.min;
+  e.edge_samples = bitstar ? extent.norm() / s.planner.bitstar.edge_resolution : 0.0;
+  const double dx = s.outputs.field_resolution;
+  e.field_cells = (std::floor(extent.x() / dx) + 1) * (std::floor(extent.y() / dx) + 1);
+  return e;
+}
 
 void Checker::checkAll() const {
   checkWorldAndMap();
@@ -735,6 +819,60 @@ void Checker::checkAll() const {
   checkRisk();
   checkPlanner();
   checkOutputsAndExpect();
+  checkBudget();
+}
+
+void Checker::checkBudget() const {
+  const Scenario& s = scenario_;
+  const RunEstimate e = estimateRun(s);
+  auto over = [&](double value, double limit, const std::string& path, const std::string& what) {
+    require(value <= limit, path,
+            what + " = " + formatCount(value) + " exceeds the run budget of " +
+                formatCount(limit) + " (docs/scenarios.md, size limits)");
+  };
+  const bool bitstar = s.planner.type == PlannerKind::kBitStar;
+  if (bitstar && s.robot.max_speed_mps) {
+    over(e.simulator_steps, kMaxSimulatorSteps, "robot.max_speed",
+         "mission time (straight line / max_speed) / 10 ms control period");
+  } else {
+    over(e.simulator_steps, kMaxSimulatorSteps, "duration",
+         bitstar ? "mission time / 10 ms control period" : "duration / 10 ms control period");
+  }
+  if (!bitstar) {
+    const std::string g = "planner.igpmp2.";
+    over(e.stored_plan_samples, kMaxStoredPlanSamples, g + "support_states",
+         "stored plan samples (N(N + 1)/2 · 21)");
+    require(s.planner.igpmp2.interpolation_points <= kMaxInterpolationPoints,
+            g + "interpolation_points",
+            "must be <= " + std::to_string(kMaxInterpolationPoints) + ", got " +
+                std::to_string(s.planner.igpmp2.interpolation_points));
+    over(e.residual_blocks, kMaxResidualBlocks, g + "interpolation_points",
+         "residual blocks per window (N · (2 · interpolation_points + 3))");
+    over(e.sphere_checks, kMaxSphereChecks, "robot.spheres",
+         "sphere checks per window (N · (interpolation_points + 1) · spheres)");
+  }
+  require(s.robot.spheres.size() <= kMaxSpheres, "robot.spheres",
+          "at most " + std::to_string(kMaxSpheres) + " spheres, got " +
+              std::to_string(s.robot.spheres.size()));
+  const std::string b = "planner.bitstar.";
+  require(s.planner.bitstar.samples_per_batch <= kMaxSamplesPerBatch, b + "samples_per_batch",
+          "must be <= " + std::to_string(kMaxSamplesPerBatch) + ", got " +
+              std::to_string(s.planner.bitstar.samples_per_batch));
+  if (bitstar) {
+    over(e.edge_samples, kMaxEdgeSamples, b + "edge_resolution",
+         "risk samples along a world-diagonal edge");
+  }
+  over(e.gp_samples, kMaxGpSamples, s.sensor.spacing > 0.0 ? "sensor.spacing" : "duration",
+       "GP samples (mission length / sensor.spacing, at most one per 10 ms)");
+  over(e.field_cells * e.steps, kMaxFieldCellSteps, "outputs.field_resolution",
+       "belief field cells written (cells · steps)");
+  require(s.outputs.snapshot_count <= kMaxSnapshots, "outputs.snapshots",
+          "at most " + std::to_string(kMaxSnapshots) + " snapshots, got " +
+              std::to_string(s.outputs.snapshot_count));
+  require(s.outputs.snapshot_steps.size() <= static_cast<std::size_t>(kMaxSnapshots),
+          "outputs.snapshots",
+          "at most " + std::to_string(kMaxSnapshots) + " snapshots, got " +
+              std::to_string(s.outputs.snapshot_steps.size()));
 }
 
 void Checker::checkWorldAndMap() const {
@@ -924,15 +1062,12 @@ Scenario loadScenario(const std::string& path) {
   auto fail = [&](int line, int column, const std::string& message) {
     throw ScenarioError({path, line, column}, "", message);
   };
-  std::error_code error;
-  if (!fs::exists(path, error)) fail(0, 0, "cannot open scenario file: no such file");
-  if (fs::is_directory(path, error)) fail(0, 0, "is a directory, not a scenario file");
-  std::ifstream in(path);
-  if (!in) fail(0, 0, "cannot open scenario file for reading");
+  const std::string text = readConfigText(path, "scenario file");
+  checkYamlShape(path, text);
 
   std::vector<YAML::Node> documents;
   try {
-    documents = YAML::LoadAll(in);
+    documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     const SourceLocation where = locationOf(path, e.mark);
     fail(where.line, where.column, "YAML syntax error: " + e.msg);
@@ -951,6 +1086,49 @@ Scenario loadScenario(const std::string& path) {
 }
 
 void checkScenarioValues(const Scenario& scenario) { Checker(scenario).checkAll(); }
+
+std::vector<std::string> scenarioWarnings(const Scenario& s) {
+  std::vector<std::string> warnings;
+  const RunEstimate e = estimateRun(s);
+  auto warn = [&](bool slow, const std::string& path, const std::string& message) {
+    if (slow) warnings.push_back(formatError(s.locate(path), path, "warning: " + message));
+  };
+  const bool bitstar = s.planner.type == PlannerKind::kBitStar;
+  if (!bitstar) {
+    const std::string g = "planner.igpmp2.";
+    warn(e.residual_blocks > kWarnResidualBlocks, g + "interpolation_points",
+         formatCount(e.residual_blocks) + " residual blocks per window; every replan will be slow");
+    warn(e.sphere_checks > kWarnSphereChecks, "robot.spheres",
+         formatCount(e.sphere_checks) + " sphere checks per window; every replan will be slow");
+    warn(s.planner.igpmp2.max_iterations > kWarnIterations, g + "max_iterations",
+         std::to_string(s.planner.igpmp2.max_iterations) +
+             " Ceres iterations per replan may take long");
+  }
+  warn(s.robot.spheres.size() > kWarnSpheres, "robot.spheres",
+       std::to_string(s.robot.spheres.size()) +
+           " spheres; every collision check and obstacle factor scales with the count");
+  if (bitstar) {
+    const std::string b = "planner.bitstar.";
+    warn(s.planner.bitstar.max_iterations == 0 && s.planner.bitstar.budget_s > kWarnBudgetS,
+         b + "budget_s",
+         "each (re)plan runs for " + formatNumber(s.planner.bitstar.budget_s) +
+             " s with no iteration cap (planner.bitstar.max_iterations: 0), and BIT*'s memory "
+             "grows with its batches");
+    warn(s.planner.bitstar.samples_per_batch > kWarnSamplesPerBatch, b + "samples_per_batch",
+         std::to_string(s.planner.bitstar.samples_per_batch) + " samples per batch will be slow");
+    warn(e.edge_samples > kWarnEdgeSamples, b + "edge_resolution",
+         formatCount(e.edge_samples) + " risk samples per long edge will be slow");
+  }
+  warn(e.gp_samples > kWarnGpSamples, s.sensor.spacing > 0.0 ? "sensor.spacing" : "duration",
+       "about " + formatCount(e.gp_samples) +
+           " GP samples; each GP update and risk query grows with the square of the count");
+  warn(e.field_cells * e.steps > kWarnFieldCellSteps, "outputs.field_resolution",
+       formatCount(e.field_cells * e.steps) + " belief field cells written (cells · steps)");
+  warn(s.risk.cost.beta < kWarnBeta, "risk.beta",
+       formatNumber(s.risk.cost.beta) + " is far in the tail; the risk is ill-conditioned and "
+       "planning may be slow (0.05 is the 95 % level)");
+  return warnings;
+}
 
 World buildWorld(const Scenario& scenario) {
   const ScenarioWorld& w = scenario.world;

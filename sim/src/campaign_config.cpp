@@ -21,6 +21,7 @@
 #include <limits>
 #include <sstream>
 
+#include "riskplan/core/text_input.h"
 #include "riskplan/core/version.h"
 #include "riskplan/sim/campaign.h"
 
@@ -625,14 +626,11 @@ CampaignConfig loadCampaign(const std::string& path) {
   auto fail = [&](int line, int column, const std::string& message) {
     throw ScenarioError({path, line, column}, "", message);
   };
-  std::error_code error;
-  if (!fs::exists(path, error)) fail(0, 0, "cannot open campaign file: no such file");
-  if (fs::is_directory(path, error)) fail(0, 0, "is a directory, not a campaign file");
-  std::ifstream in(path);
-  if (!in) fail(0, 0, "cannot open campaign file for reading");
+  const std::string text = readConfigText(path, "campaign file");
+  checkYamlShape(path, text);
   std::vector<YAML::Node> documents;
   try {
-    documents = YAML::LoadAll(in);
+    documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     const SourceLocation where = locationOf(path, e.mark);
     fail(where.line, where.column, "YAML syntax error: " + e.msg);

@@ -42,9 +42,10 @@ std::string shellQuote(const std::string& s) {
   return quoted + "'";
 }
 
-Scenario loadChecked(const std::string& path) {
+Scenario loadChecked(const std::string& path, std::ostream& err) {
   Scenario scenario = loadScenario(path);
   validateScenario(scenario, buildWorld(scenario));
+  for (const std::string& warning : scenarioWarnings(scenario)) err << warning << "\n";
   return scenario;
 }
 
@@ -52,7 +53,7 @@ Scenario loadChecked(const std::string& path) {
 
 int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err) {
   try {
-    const Scenario scenario = loadChecked(scenario_path);
+    const Scenario scenario = loadChecked(scenario_path, err);
     out << scenario_path << ": ok (" << scenario.name << ", "
         << (scenario.planner.type == PlannerKind::kIgpmp2 ? "igpmp2" : "bitstar") << ", "
         << toString(scenario.robot.type) << " robot)\n";
@@ -69,7 +70,7 @@ int validateCommand(const std::string& scenario_path, std::ostream& out, std::os
 int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::ostream& err) {
   Scenario scenario;
   try {
-    scenario = loadChecked(options.scenario_path);
+    scenario = loadChecked(options.scenario_path, err);
   } catch (const ScenarioError& e) {
     err << e.what() << "\n";
     return 2;

@@ -1,4 +1,4 @@
-# expect: 5 - YAML syntax error
+# expect: 5 - a tab character in the indentation
 world: {min: [0, 0], max: [10, 10]}
 start: {position: [1, 1]}
 goal:

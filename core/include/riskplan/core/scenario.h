@@ -183,6 +183,10 @@ Scenario loadScenario(const std::string& path);
 // or edited in code. Throws ScenarioError located through scenario.locate().
 void checkScenarioValues(const Scenario& scenario);
 
+// What will run but slowly (docs/scenarios.md, size limits): one line per warning,
+// "file:line:col: key.path: warning: message". Empty for the shipped scenarios.
+std::vector<std::string> scenarioWarnings(const Scenario& scenario);
+
 // World of the scenario: the map_server grid, or the primitives rasterised over the bounds
 // at world.resolution (a cell is occupied when its centre is inside a primitive); the SDF is
 // built from that grid; bounds are the scenario's.
