@@ -16,13 +16,25 @@
 // - Unknown keys are rejected so that a misspelt key is not silently ignored.
 // - Decoded formats: PNG and binary PNM (P5 PGM, P6 PPM), the formats map_saver writes.
 //
+// - The image header is checked before anything is decoded: the dimensions against the grid
+//   limits that worlds built from primitives get (a 948 KB PNG can hold 30000² pixels), and a
+//   PGM/PPM's pixel data against the file length (stb_image does not notice short PNM data;
+//   the missing pixels would keep whatever memory held). PNG data is checked by stb's zlib.
+// - Duplicate keys are errors (yaml-cpp would keep the first silently).
+//
 // Every error is a std::runtime_error "path:line: key 'name': message" (line 1-based, from
 // the offending node, or from the top-level mapping when a key is missing).
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <cmath>
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -30,6 +42,7 @@
 #include <string>
 
 #include "riskplan/core/occupancy_grid.h"
+#include "riskplan/core/text_input.h"
 
 // stb_image is implemented here and only here; STB_IMAGE_STATIC keeps its symbols private to
 // this translation unit so no other library's copy can clash with it.
@@ -108,10 +121,17 @@ class MapYamlReader {
     fail(node, key, "must be 0 or 1");
   }
 
-  void rejectUnknownKeys(const std::set<std::string>& known) const {
+  void rejectUnknownAndDuplicateKeys(const std::set<std::string>& known) const {
+    std::map<std::string, int> seen;  // key → line where it was first written
     for (const auto& entry : root_) {
+      if (!entry.first.IsScalar()) fail(entry.first, "", "keys must be plain names");
       const std::string key = entry.first.Scalar();
       if (known.count(key) == 0) fail(entry.first, key, "unknown key");
+      const auto [it, first] = seen.emplace(key, entry.first.Mark().line + 1);
+      if (!first) {
+        fail(entry.first, key,
+             "duplicate key (first written at line " + std::to_string(it->second) + ")");
+      }
     }
   }
 
@@ -127,14 +147,105 @@ struct StbiDeleter {
   void operator()(unsigned char* pixels) const { stbi_image_free(pixels); }
 };
 
+// The same limits as a grid rasterised from primitives (scenario.cpp).
+constexpr std::int64_t kMaxPixelsPerSide = 20000;
+constexpr std::int64_t kMaxPixels = 25000000;
+// Bytes read of an image file at most; a 20000 × 1250 16-bit RGB PPM is 150 MB.
+constexpr std::uintmax_t kMaxImageBytes = 256u << 20;
+// Deflate cannot compress better than about 1032:1, so a PNG shorter than its raw pixel rows
+// over this cannot hold them.
+constexpr double kMaxDeflateRatio = 1100.0;
+
+// What the header of an image says, read without decoding it.
+struct ImageHeader {
+  std::int64_t width = 0;
+  std::int64_t height = 0;
+  std::int64_t raw_bytes = 0;  // decoded pixel data: PNM exactly, PNG with row filter bytes
+  bool png = false;
+};
+
+// Returns an error message, or empty; fills *header.
+std::string readImageHeader(const std::string& bytes, ImageHeader* header) {
+  static const char kPngMagic[] = "\x89PNG\r\n\x1a\n";
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngMagic, 8) == 0) {
+    // Signature, then the IHDR chunk: length (13), "IHDR", width, height (big-endian), bit
+    // depth, colour type.
+    if (bytes.size() < 33 || bytes.compare(12, 4, "IHDR") != 0) {
+      return "truncated PNG: no IHDR header";
+    }
+    auto be32 = [&](std::size_t at) {
+      std::int64_t v = 0;
+      for (int i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(bytes[at + i]);
+      return v;
+    };
+    header->png = true;
+    header->width = be32(16);
+    header->height = be32(20);
+    const int depth = static_cast<unsigned char>(bytes[24]);
+    const int colour = static_cast<unsigned char>(bytes[25]);
+    const int channels = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1;
+    const std::int64_t row_bits = header->width * channels * std::max(depth, 1);
+    header->raw_bytes = header->height * (1 + (row_bits + 7) / 8);
+    return {};
+  }
+  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '6')) {
+    return "cannot decode: not a PNG or binary PGM/PPM (P5/P6) image";
+  }
+  // PNM header: magic, width, height, maxval as decimal tokens separated by whitespace and
+  // # comments, then exactly one whitespace byte before the pixel data.
+  std::size_t at = 2;
+  std::int64_t values[3] = {0, 0, 0};
+  for (std::int64_t& value : values) {
+    while (at < bytes.size()) {
+      if (std::isspace(static_cast<unsigned char>(bytes[at]))) {
+        ++at;
+      } else if (bytes[at] == '#') {
+        while (at < bytes.size() && bytes[at] != '\n') ++at;
+      } else {
+        break;
+      }
+    }
+    if (at >= bytes.size() || !std::isdigit(static_cast<unsigned char>(bytes[at]))) {
+      return "malformed PGM/PPM header (expected width, height and maxval)";
+    }
+    while (at < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[at]))) {
+      value = value * 10 + (bytes[at] - '0');
+      if (value > 1000000000) return "PGM/PPM header value too large";
+      ++at;
+    }
+  }
+  if (at >= bytes.size() || !std::isspace(static_cast<unsigned char>(bytes[at]))) {
+    return "malformed PGM/PPM header (no pixel data after maxval)";
+  }
+  ++at;
+  header->width = values[0];
+  header->height = values[1];
+  const std::int64_t maxval = values[2];
+  if (maxval < 1 || maxval > 65535) {
+    return "PGM/PPM maxval " + std::to_string(maxval) + " is outside [1, 65535]";
+  }
+  const int channels = bytes[1] == '6' ? 3 : 1;
+  header->raw_bytes = header->width * header->height * channels * (maxval > 255 ? 2 : 1);
+  if (header->width > 0 && header->height > 0 && header->width <= kMaxPixelsPerSide &&
+      header->height <= kMaxPixelsPerSide && header->width * header->height <= kMaxPixels) {
+    const std::int64_t have = static_cast<std::int64_t>(bytes.size() - at);
+    if (have < header->raw_bytes) {
+      return "truncated PGM/PPM: " + std::to_string(have) + " bytes of pixel data, " +
+             std::to_string(header->raw_bytes) + " expected for " +
+             std::to_string(header->width) + " x " + std::to_string(header->height);
+    }
+  }
+  return {};
+}
+
 }  // namespace
 
 OccupancyGrid loadMapServerMap(const std::string& yaml_path) {
+  const std::string text = readConfigText(yaml_path, "map file");
+  checkYamlShape(yaml_path, text);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yaml_path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(yaml_path + ": cannot open map file");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << yaml_path;
@@ -146,7 +257,7 @@ OccupancyGrid loadMapServerMap(const std::string& yaml_path) {
     throw std::runtime_error(yaml_path + ": top level must be a mapping of map_server keys");
   }
   const MapYamlReader yaml(yaml_path, root);
-  yaml.rejectUnknownKeys(
+  yaml.rejectUnknownAndDuplicateKeys(
       {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"});
 
   const double resolution = yaml.number("resolution");
@@ -192,18 +303,57 @@ OccupancyGrid loadMapServerMap(const std::string& yaml_path) {
     yaml.fail(yaml.root()["image"], "image", "image file '" + image_path.string() + "' not found");
   }
 
+  const YAML::Node image_node = yaml.root()["image"];
+  auto image_fail = [&](const std::string& message) {
+    yaml.fail(image_node, "image", "'" + image_path.string() + "': " + message);
+  };
+  const std::uintmax_t file_bytes = fs::file_size(image_path, ec);
+  if (ec) image_fail("cannot read: " + ec.message());
+  if (file_bytes > kMaxImageBytes) {
+    image_fail(std::to_string(file_bytes) + " bytes; at most " + std::to_string(kMaxImageBytes) +
+               " are read");
+  }
+  std::string bytes;
+  {
+    std::ifstream in(image_path, std::ios::binary);
+    if (!in) image_fail("cannot open for reading");
+    bytes.resize(static_cast<std::size_t>(file_bytes));
+    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (static_cast<std::uintmax_t>(in.gcount()) != file_bytes) image_fail("cannot read");
+  }
+  ImageHeader header;
+  if (const std::string problem = readImageHeader(bytes, &header); !problem.empty()) {
+    image_fail(problem);
+  }
+  if (header.width <= 0 || header.height <= 0) {
+    image_fail("empty image (" + std::to_string(header.width) + " x " +
+               std::to_string(header.height) + " pixels)");
+  }
+  if (header.width > kMaxPixelsPerSide || header.height > kMaxPixelsPerSide ||
+      header.width * header.height > kMaxPixels) {
+    image_fail(std::to_string(header.width) + " x " + std::to_string(header.height) +
+               " pixels; at most " + std::to_string(kMaxPixelsPerSide) + " per side and " +
+               std::to_string(kMaxPixels) + " in total are allowed");
+  }
+  if (header.png && static_cast<double>(file_bytes) * kMaxDeflateRatio <
+                        static_cast<double>(header.raw_bytes)) {
+    image_fail("truncated or corrupt PNG: " + std::to_string(file_bytes) +
+               " bytes cannot hold " + std::to_string(header.width) + " x " +
+               std::to_string(header.height) + " pixels");
+  }
+
   int width = 0;
   int height = 0;
   int channels_in_file = 0;
-  const std::unique_ptr<unsigned char, StbiDeleter> pixels(
-      stbi_load(image_path.string().c_str(), &width, &height, &channels_in_file, 1));
+  const std::unique_ptr<unsigned char, StbiDeleter> pixels(stbi_load_from_memory(
+      reinterpret_cast<const unsigned char*>(bytes.data()), static_cast<int>(bytes.size()), &width,
+      &height, &channels_in_file, 1));
   if (!pixels) {
     const char* reason = stbi_failure_reason();
-    yaml.fail(yaml.root()["image"], "image",
-              "cannot decode '" + image_path.string() + "': " + (reason ? reason : "unknown"));
+    image_fail(std::string("cannot decode: ") + (reason ? reason : "unknown"));
   }
-  if (width <= 0 || height <= 0) {
-    yaml.fail(yaml.root()["image"], "image", "image '" + image_path.string() + "' is empty");
+  if (width != header.width || height != header.height) {
+    image_fail("decoded size differs from the header");
   }
 
   OccupancyGrid grid(origin, resolution, width, height);

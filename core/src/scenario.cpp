@@ -457,7 +457,8 @@ void Parser::parseMap(const Section& root, const fs::path& directory) {
                                   : (directory / written).lexically_normal();
     map.map_server = resolved.string();
     std::error_code error;
-    if (!fs::is_regular_file(resolved, error)) {
+    // Only absence is "not found"; a directory or device is for the loader's reader to name.
+    if (!fs::exists(resolved, error)) {
       fail(key, "map file not found: " + map.map_server);
     }
     try {
