@@ -13,6 +13,7 @@
 #include "riskplan/core/version.h"
 #include "riskplan/sim/campaign.h"
 #include "riskplan/sim/commands.h"
+#include "riskplan/sim/interrupt.h"
 
 namespace {
 
@@ -33,6 +34,7 @@ std::string defaultPlotScript() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  riskplan::installInterruptHandlers();
   CLI::App app{"riskplan: risk-aware motion planning in partially known environments"};
   app.set_version_flag("--version", riskplan::versionString());
   app.require_subcommand(1);

@@ -16,17 +16,25 @@
 
 #include "riskplan/sim/campaign.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <mutex>
+#include <new>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <set>
@@ -34,6 +42,7 @@
 #include <thread>
 
 #include "riskplan/core/version.h"
+#include "riskplan/sim/interrupt.h"
 
 namespace riskplan {
 
@@ -47,6 +56,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+constexpr int kMaxCampaignEpisodes = 1000000;  // as the campaign file's episodes
 const char* const kEpisodesFile = "episodes.csv";
 const char* const kStepsFile = "steps.csv";
 const char* const kMetaFile = "campaign.json";
@@ -54,6 +64,37 @@ const char* const kConfigCopy = "campaign.yaml";
 const char* const kSummaryMd = "summary.md";
 const char* const kSummaryCsv = "summary.csv";
 const char* const kFigures = "figures";
+const char* const kLockFile = "campaign.lock";
+// Figures the plotter wrote, one relative path a line; --force removes these and nothing
+// else of figures/.
+const char* const kFigureManifest = "figures_manifest.txt";
+
+// An exclusive flock on out_dir/campaign.lock for as long as the object lives: a second
+// campaign on the same directory is refused instead of running every episode twice.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const fs::path& dir) {
+    const fs::path path = dir / kLockFile;
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      throw CampaignDirectoryError("cannot open " + path.string() + ": " + std::strerror(errno));
+    }
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      throw CampaignDirectoryError("another campaign is running in " + dir.string() +
+                                   " (it holds " + kLockFile + "); wait for it to finish");
+    }
+  }
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+  ~DirectoryLock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+
+ private:
+  int fd_ = -1;
+};
 // Summary statistics of no values are NaN, written as empty cells.
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
@@ -398,14 +439,37 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
   if (error) {
     throw std::runtime_error("cannot create " + dir.string() + ": " + error.message());
   }
+  std::optional<DirectoryLock> lock;
+  if (options.lock) lock.emplace(dir);
   const fs::path episodes_path = dir / kEpisodesFile;
   const fs::path steps_path = dir / kStepsFile;
   const fs::path meta_path = dir / kMetaFile;
-  if (options.force) {
-    for (const char* entry :
-         {kEpisodesFile, kStepsFile, kMetaFile, kConfigCopy, kSummaryMd, kSummaryCsv, kFigures}) {
-      fs::remove_all(dir / entry, error);
+  if (!options.force && !fs::exists(meta_path, error)) {
+    for (const auto& entry : fs::directory_iterator(dir, error)) {
+      const std::string name = entry.path().filename().string();
+      if (name == kLockFile) continue;
+      throw CampaignDirectoryError(dir.string() + " is not empty and holds no campaign (no " +
+                                   kMetaFile + "); use another --out directory, or --force to "
+                                   "write the campaign's files into it");
     }
+  }
+  if (options.force) {
+    // Only the campaign's own files: figures/ may hold the user's files too.
+    for (const char* entry :
+         {kEpisodesFile, kStepsFile, kMetaFile, kConfigCopy, kSummaryMd, kSummaryCsv}) {
+      if (!fs::is_directory(fs::symlink_status(dir / entry, error))) fs::remove(dir / entry, error);
+    }
+    std::ifstream figures(dir / kFigureManifest);
+    std::string line;
+    while (std::getline(figures, line)) {
+      if (line.rfind(std::string(kFigures) + "/", 0) != 0 || line.find("..") != std::string::npos) {
+        continue;
+      }
+      fs::remove(dir / line, error);
+    }
+    figures.close();
+    fs::remove(dir / kFigureManifest, error);
+    fs::remove(dir / kFigures, error);  // only when empty
   }
   if (fs::exists(meta_path, error)) {
     checkStoredCampaign(config, meta_path);
@@ -599,12 +663,6 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
 
 namespace {
 
-std::string shellQuote(const std::string& s) {
-  std::string quoted = "'";
-  for (char c : s) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
 // Progress on err: one updating line on a terminal, otherwise a line per 10 % (or per
 // 30 s) and at the end.
 class ProgressPrinter {
@@ -683,8 +741,9 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
     return 2;
   }
   if (options.episodes) {
-    if (*options.episodes < 1) {
-      err << "riskplan campaign: --episodes must be >= 1, got " << *options.episodes << "\n";
+    if (*options.episodes < 1 || *options.episodes > kMaxCampaignEpisodes) {
+      err << "riskplan campaign: --episodes must be in [1, " << kMaxCampaignEpisodes << "], got "
+          << *options.episodes << "\n";
       return 2;
     }
     config.episodes = *options.episodes;
@@ -694,11 +753,24 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
   run.out_dir = options.out_dir;
   run.threads = options.threads;
   run.force = options.force;
+  std::optional<DirectoryLock> lock;
   ProgressPrinter printer(err, options.tty, config.name);
   if (!options.quiet) run.progress = [&printer](const CampaignProgress& p) { printer(p); };
 
+  setInterruptMessage("the campaign in " + options.out_dir +
+                      " is incomplete; run the same command again to resume it");
   CampaignRunReport report;
   try {
+    // The lock covers the plotting too, so it is taken here rather than in runCampaign.
+    std::error_code ec;
+    fs::create_directories(options.out_dir, ec);
+    if (ec) {
+      err << "riskplan campaign: cannot create output directory '" << options.out_dir
+          << "': " << ec.message() << "\n";
+      return 2;
+    }
+    lock.emplace(options.out_dir);
+    run.lock = false;
     report = runCampaign(config, run);
   } catch (const ScenarioError& e) {
     err << e.what() << "\n";
@@ -706,17 +778,36 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
   } catch (const CampaignDirectoryError& e) {
     err << "riskplan campaign: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    err << "riskplan campaign: out of memory (see the size limits in docs/scenarios.md)\n";
+    return 3;
   } catch (const std::exception& e) {
     err << "riskplan campaign: " << e.what() << "\n";
     return 3;
   }
 
   if (options.plots) {
-    std::string command = shellQuote(options.python) + " " + shellQuote(options.plot_script) + " " +
-                          shellQuote(options.out_dir);
-    if (options.quiet) command += " --quiet";
-    if (std::system(command.c_str()) != 0) {
-      err << "riskplan campaign: plotting failed (" << command << ")\n";
+    std::vector<std::string> command = {options.python, options.plot_script, options.out_dir};
+    if (options.quiet) command.push_back("--quiet");
+    const fs::path figures = fs::path(options.out_dir) / kFigures;
+    std::set<std::string> before;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(figures, ec)) {
+      before.insert(entry.path().filename().string());
+    }
+    std::string error;
+    const int status = runChildProcess(command, &error);
+    {
+      std::ofstream manifest(fs::path(options.out_dir) / kFigureManifest, std::ios::app);
+      for (const auto& entry : fs::directory_iterator(figures, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (!before.count(name)) manifest << kFigures << "/" << name << "\n";
+      }
+    }
+    if (status != 0) {
+      err << "riskplan campaign: plotting failed ("
+          << (error.empty() ? "exit status " + std::to_string(status) : error) << ": "
+          << options.python << " " << options.plot_script << " " << options.out_dir << ")\n";
       return 3;
     }
   }

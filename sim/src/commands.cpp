@@ -4,9 +4,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <ostream>
+#include <fstream>
+#include <new>
+#include <set>
 #include <stdexcept>
+#include <vector>
 
 #include "riskplan/core/scenario.h"
+#include "riskplan/sim/interrupt.h"
 #include "riskplan/sim/run_output.h"
 #include "riskplan/sim/scenario_runner.h"
 
@@ -16,30 +21,93 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Everything a replay writes; --force removes exactly these, never anything else the user
-// keeps in the directory.
-const char* const kOutputEntries[] = {"fields",      "plans",       "figures",      "executed.csv",
-                                      "samples.csv", "triggers.csv", "steps.csv",   "run.json",
-                                      "metrics.json", "timing.json", "animation.gif"};
+// Top-level files every replay writes. A directory without a manifest (written by an older
+// riskplan) gets these replaced under --force; nothing else in it is touched.
+const char* const kOutputFiles[] = {"executed.csv", "samples.csv", "triggers.csv",
+                                    "steps.csv",    "run.json",    "metrics.json",
+                                    "timing.json",  "animation.gif"};
+const char* const kOutputDirectories[] = {"fields", "plans", "figures"};
 
-// Returns an error message, or empty when out_dir may be written.
+// Whether `name` in fields/, plans/ or figures/ is one a replay writes.
+bool isRunFileName(const std::string& name) {
+  auto numbered = [&](const std::string& prefix, const std::string& suffix) {
+    if (name.size() != prefix.size() + 4 + suffix.size()) return false;
+    if (name.compare(0, prefix.size(), prefix) != 0) return false;
+    if (name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) return false;
+    for (std::size_t i = prefix.size(); i < prefix.size() + 4; ++i) {
+      if (name[i] < '0' || name[i] > '9') return false;
+    }
+    return true;
+  };
+  return name == "grid.json" || name == "true_hazard.csv" || name == "sdf.csv" ||
+         name == "initial.png" || name == "final.png" || name == "summary.png" ||
+         numbered("belief_step_", ".csv") || numbered("plan_step_", ".csv") ||
+         numbered("step_", ".png");
+}
+
+// Returns an error message, or empty when out_dir may be written. --force removes what the
+// previous run's manifest lists and nothing else: a user's own files, also those in figures/,
+// plans/ or fields/, stay, and one that a run would overwrite is a refusal, not a deletion.
 std::string prepareOutputDirectory(const std::string& out_dir, bool force) {
   std::error_code ec;
-  if (!fs::exists(out_dir, ec)) return {};
-  if (!fs::is_directory(out_dir, ec)) return "'" + out_dir + "' exists and is not a directory";
-  if (fs::is_empty(out_dir, ec)) return {};
-  if (!force) {
-    return "output directory '" + out_dir +
-           "' already exists and is not empty; pass --force to overwrite riskplan's outputs in it";
+  const fs::path root(out_dir);
+  if (fs::exists(root, ec)) {
+    if (!fs::is_directory(root, ec)) return "'" + out_dir + "' exists and is not a directory";
+    if (!fs::is_empty(root, ec)) {
+      if (!force) {
+        return "output directory '" + out_dir +
+               "' already exists and is not empty; pass --force to overwrite riskplan's outputs "
+               "in it";
+      }
+      const bool has_manifest = fs::exists(root / kManifestFile, ec);
+      for (const std::string& relative : readManifest(out_dir)) {
+        const fs::path path = root / relative;
+        if (!fs::is_directory(fs::symlink_status(path, ec))) fs::remove(path, ec);
+        fs::remove(path.string() + ".tmp", ec);
+      }
+      fs::remove(root / kManifestFile, ec);
+      if (!has_manifest) {
+        for (const char* file : kOutputFiles) {
+          if (fs::is_regular_file(fs::symlink_status(root / file, ec))) fs::remove(root / file, ec);
+        }
+      }
+      for (const char* directory : kOutputDirectories) {
+        const fs::path sub = root / directory;
+        if (!fs::is_directory(sub, ec)) continue;
+        for (const auto& entry : fs::directory_iterator(sub, ec)) {
+          if (isRunFileName(entry.path().filename().string())) {
+            return "'" + entry.path().string() +
+                   "' is not listed in riskplan's manifest, and this run would overwrite it; "
+                   "move it away or use another --out directory";
+          }
+        }
+        fs::remove(sub, ec);  // only succeeds when empty
+      }
+    }
   }
-  for (const char* entry : kOutputEntries) fs::remove_all(fs::path(out_dir) / entry, ec);
+  fs::create_directories(root, ec);
+  if (ec) return "cannot create output directory '" + out_dir + "': " + ec.message();
+  // A probe now, so that an unwritable directory is bad input here rather than an internal
+  // failure after the episode.
+  const fs::path probe = root / ".riskplan_write_probe";
+  {
+    std::ofstream out(probe);
+    out << "probe\n";
+    out.flush();
+    if (!out) return "cannot write in output directory '" + out_dir + "'";
+  }
+  fs::remove(probe, ec);
   return {};
 }
 
-std::string shellQuote(const std::string& s) {
-  std::string quoted = "'";
-  for (char c : s) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
+// Entries of `directory` (relative to root), for telling the plotter's files from others.
+std::set<std::string> entriesOf(const fs::path& root, const std::string& directory) {
+  std::set<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(root / directory, ec)) {
+    names.insert(directory + "/" + entry.path().filename().string());
+  }
+  return names;
 }
 
 Scenario loadChecked(const std::string& path, std::ostream& err) {
@@ -88,8 +156,11 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
     return 2;
   }
 
+  setInterruptMessage("the run in " + options.out_dir +
+                      " is incomplete (run.json status is not \"complete\")");
   ReplayOptions replay;
   replay.out_dir = options.out_dir;
+  replay.figures_to_follow = options.plots;
   replay.overrides.risk_enabled = options.risk_enabled;
   if (!options.quiet) replay.progress = [&out](const std::string& line) { out << line << "\n" << std::flush; };
 
@@ -98,6 +169,11 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
   try {
     if (!options.quiet) out << "replaying " << options.scenario_path << " -> " << options.out_dir << "\n";
     result = replayScenario(scenario, replay);
+  } catch (const std::bad_alloc&) {
+    err << "riskplan replay: " << options.scenario_path
+        << ": out of memory; the scenario needs more than this machine gives it (see the size "
+           "limits in docs/scenarios.md)\n";
+    return 3;
   } catch (const std::exception& e) {
     err << "riskplan replay: " << options.scenario_path << ": " << e.what() << "\n";
     return 3;
@@ -105,16 +181,34 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
+  bool animation_written = false;
   if (options.plots) {
-    std::string command = shellQuote(options.python) + " " + shellQuote(options.plot_script) + " " +
-                          shellQuote(options.out_dir);
-    if (options.quiet) command += " --quiet";
+    std::vector<std::string> command = {options.python, options.plot_script, options.out_dir};
+    if (options.quiet) command.push_back("--quiet");
     if (!options.quiet) out << "drawing figures\n" << std::flush;
-    if (std::system(command.c_str()) != 0) {
-      err << "riskplan replay: plotting failed (" << command << ")\n";
+    const fs::path root(options.out_dir);
+    const std::set<std::string> before = entriesOf(root, "figures");
+    std::error_code ec;
+    const bool had_animation = fs::exists(root / "animation.gif", ec);
+    std::string error;
+    const int status = runChildProcess(command, &error);
+    // What the plotter added, so that a later --force removes it too.
+    std::vector<std::string> drawn;
+    for (const std::string& name : entriesOf(root, "figures")) {
+      if (!before.count(name)) drawn.push_back(name);
+    }
+    animation_written = fs::exists(root / "animation.gif", ec);
+    if (animation_written && !had_animation) drawn.push_back("animation.gif");
+    appendToManifest(options.out_dir, drawn);
+    if (status != 0) {
+      err << "riskplan replay: plotting failed ("
+          << (error.empty() ? "exit status " + std::to_string(status) : error) << ": "
+          << options.python << " " << options.plot_script << " " << options.out_dir << ")\n";
       return 3;
     }
   }
+  markRunComplete(options.out_dir);
+  setInterruptMessage("");
 
   const EpisodeMetrics& m = result.metrics;
   const bool within_bound = m.max_true_hazard <= scenario.expect.max_hazard;
@@ -127,8 +221,8 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
            << m.max_true_hazard << " (bound " << scenario.expect.max_hazard << "), path "
            << m.path_length_m << " m, replanning median " << m.planning_time_median_ms << " ms\n";
     stream << "outputs: " << options.out_dir << "/metrics.json";
-    if (options.plots) stream << ", figures in " << options.out_dir << "/figures/, animation "
-                              << options.out_dir << "/animation.gif";
+    if (options.plots) stream << ", figures in " << options.out_dir << "/figures/";
+    if (animation_written) stream << ", animation " << options.out_dir << "/animation.gif";
     stream << "\n";
   }
   return success ? 0 : 1;

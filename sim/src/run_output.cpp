@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 namespace riskplan {
 
@@ -20,11 +21,50 @@ std::string stepName(const char* prefix, int step) {
   return buffer;
 }
 
-std::ofstream openForWriting(const fs::path& path) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-  out.precision(9);
-  return out;
+// A file written under a temporary name and renamed into place by commit(), so an
+// interrupted run never leaves a cut file under the final name; abandoned, the temporary is
+// removed. Each name is listed in the manifest before the file appears, so that --force can
+// later remove exactly what riskplan wrote.
+class AtomicFile {
+ public:
+  AtomicFile(const fs::path& root, const std::string& relative)
+      : path_(root / relative), temporary_(path_.string() + ".tmp") {
+    appendToManifest(root.string(), {relative});
+    out_.open(temporary_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw std::runtime_error("cannot write " + temporary_.string());
+    out_.precision(9);
+  }
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile() {
+    if (!committed_) {
+      out_.close();
+      std::error_code ignored;
+      fs::remove(temporary_, ignored);
+    }
+  }
+  std::ostream& stream() { return out_; }
+  void commit() {
+    out_.flush();
+    if (!out_) throw std::runtime_error("cannot write " + temporary_.string());
+    out_.close();
+    std::error_code error;
+    fs::rename(temporary_, path_, error);
+    if (error) throw std::runtime_error("cannot replace " + path_.string() + ": " + error.message());
+    committed_ = true;
+  }
+
+ private:
+  fs::path path_;
+  fs::path temporary_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+void writeText(const fs::path& root, const std::string& relative, const std::string& text) {
+  AtomicFile file(root, relative);
+  file.stream() << text;
+  file.commit();
 }
 
 // %.9g keeps the CSVs exact enough to replot, and identical text for identical doubles.
@@ -43,6 +83,42 @@ nlohmann::json vectorJson(const Eigen::VectorXd& v) {
 double theta(const Eigen::VectorXd& q) { return q.size() >= 3 ? q[2] : 0.0; }
 
 }  // namespace
+
+const char* const kManifestFile = "riskplan_manifest.txt";
+
+void appendToManifest(const std::string& out_dir, const std::vector<std::string>& relative_paths) {
+  const fs::path path = fs::path(out_dir) / kManifestFile;
+  const bool fresh = !fs::exists(path);
+  std::ofstream out(path, std::ios::app);
+  if (fresh) out << "# files riskplan wrote in this directory; --force removes these and no others\n";
+  for (const std::string& relative : relative_paths) out << relative << "\n";
+  out.flush();
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+std::vector<std::string> readManifest(const std::string& out_dir) {
+  std::vector<std::string> paths;
+  std::ifstream in(fs::path(out_dir) / kManifestFile);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const fs::path relative(line);
+    // Only plain relative paths inside the directory: a manifest edited by hand (or by
+    // someone else) must not make --force delete anything outside it.
+    bool inside = relative.is_relative();
+    for (const fs::path& part : relative) inside = inside && part != ".." && part != ".";
+    if (inside) paths.push_back(line);
+  }
+  return paths;
+}
+
+void markRunComplete(const std::string& out_dir) {
+  const fs::path root(out_dir);
+  std::ifstream in(root / "run.json");
+  nlohmann::ordered_json run = nlohmann::ordered_json::parse(in);
+  run["status"] = "complete";
+  writeText(root, "run.json", run.dump(2) + "\n");
+}
 
 std::string metricsToJson(const EpisodeMetrics& m, int indent) {
   nlohmann::ordered_json j;
@@ -73,6 +149,8 @@ RunRecorder::RunRecorder(std::string out_dir, RunDescription description, const 
   const fs::path root(out_dir_);
   fs::create_directories(root / "fields");
   fs::create_directories(root / "plans");
+  // Until finish() says otherwise, the directory holds an unfinished run.
+  writeText(root, "run.json", nlohmann::ordered_json{{"status", "running"}}.dump(2) + "\n");
 
   const WorldBounds& b = description_.bounds;
   const double dx = description_.field_resolution;
@@ -82,10 +160,12 @@ RunRecorder::RunRecorder(std::string out_dir, RunDescription description, const 
   {
     nlohmann::ordered_json grid{{"x0", grid_origin_.x()}, {"y0", grid_origin_.y()}, {"dx", dx},
                                 {"nx", nx_}, {"ny", ny_}};
-    openForWriting(root / "fields" / "grid.json") << grid.dump(2) << "\n";
+    writeText(root, "fields/grid.json", grid.dump(2) + "\n");
   }
-  std::ofstream hazard_out = openForWriting(root / "fields" / "true_hazard.csv");
-  std::ofstream sdf_out = openForWriting(root / "fields" / "sdf.csv");
+  AtomicFile hazard_file(root, "fields/true_hazard.csv");
+  AtomicFile sdf_file(root, "fields/sdf.csv");
+  std::ostream& hazard_out = hazard_file.stream();
+  std::ostream& sdf_out = sdf_file.stream();
   for (int j = 0; j < ny_; ++j) {
     for (int i = 0; i < nx_; ++i) {
       const Eigen::Vector2d p = grid_origin_ + dx * Eigen::Vector2d(i, j);
@@ -94,12 +174,15 @@ RunRecorder::RunRecorder(std::string out_dir, RunDescription description, const 
       sdf_out << number(world.sdf.distance(p)) << sep;
     }
   }
+  hazard_file.commit();
+  sdf_file.commit();
 }
 
 void RunRecorder::recordStep(const StepRecord& record, const RiskCost& belief) {
   const fs::path root(out_dir_);
   {
-    std::ofstream out = openForWriting(root / "fields" / stepName("belief", record.step));
+    AtomicFile file(root, "fields/" + stepName("belief", record.step));
+    std::ostream& out = file.stream();
     const double dx = description_.field_resolution;
     for (int j = 0; j < ny_; ++j) {
       for (int i = 0; i < nx_; ++i) {
@@ -107,21 +190,25 @@ void RunRecorder::recordStep(const StepRecord& record, const RiskCost& belief) {
         out << number(belief.risk(p)) << (i + 1 < nx_ ? "," : "\n");
       }
     }
+    file.commit();
   }
   if (record.step == 0 || record.update.replanned) {
-    std::ofstream out = openForWriting(root / "plans" / stepName("plan", record.step));
+    AtomicFile file(root, "plans/" + stepName("plan", record.step));
+    std::ostream& out = file.stream();
     out << "x,y,theta\n";
     for (const ReferenceSample& s : record.update.plan) {
       if (s.t + 1e-9 < record.state.t) continue;  // only what lies ahead of the robot
       out << number(s.q[0]) << "," << number(s.q[1]) << "," << number(theta(s.q)) << "\n";
     }
+    file.commit();
   }
 }
 
 void RunRecorder::finish(const EpisodeResult& result) const {
   const fs::path root(out_dir_);
   {
-    std::ofstream out = openForWriting(root / "executed.csv");
+    AtomicFile file(root, "executed.csv");
+    std::ostream& out = file.stream();
     out << "step,t,x,y,theta,true_hazard\n";
     // Map each executed state to the step it leads to: states after step k's time belong to
     // step k + 1.
@@ -133,23 +220,28 @@ void RunRecorder::finish(const EpisodeResult& result) const {
       out << step << "," << number(s.t) << "," << number(s.q[0]) << "," << number(s.q[1]) << ","
           << number(theta(s.q)) << "," << number(hazard_.value(s.q.head<2>())) << "\n";
     }
+    file.commit();
   }
   {
-    std::ofstream out = openForWriting(root / "samples.csv");
+    AtomicFile file(root, "samples.csv");
+    std::ostream& out = file.stream();
     out << "step,x,y,z\n";
     for (const HazardSample& s : result.samples) {
       out << s.step << "," << number(s.position.x()) << "," << number(s.position.y()) << ","
           << number(s.value) << "\n";
     }
+    file.commit();
   }
   {
-    std::ofstream out = openForWriting(root / "triggers.csv");
+    AtomicFile file(root, "triggers.csv");
+    std::ostream& out = file.stream();
     out << "step,x,y\n";
     for (const StepRecord& r : result.steps) {
       if (!r.update.triggered) continue;
       out << r.step << "," << number(r.update.trigger_point.x()) << ","
           << number(r.update.trigger_point.y()) << "\n";
     }
+    file.commit();
   }
   nlohmann::ordered_json timing;
   timing["note"] = "wall-clock times; not deterministic, hence not in metrics.json";
@@ -158,7 +250,8 @@ void RunRecorder::finish(const EpisodeResult& result) const {
   timing["planning_time_max_ms"] = result.metrics.planning_time_max_ms;
   nlohmann::json per_step = nlohmann::json::array();
   {
-    std::ofstream out = openForWriting(root / "steps.csv");
+    AtomicFile file(root, "steps.csv");
+    std::ostream& out = file.stream();
     out << "step,t,planning_time_ms,max_plan_risk,num_samples,replanned,solver_iterations,"
            "tracking_error_m,plan_usable\n";
     for (const StepRecord& r : result.steps) {
@@ -168,12 +261,16 @@ void RunRecorder::finish(const EpisodeResult& result) const {
           << number(r.tracking_error_m) << "," << (r.update.plan_usable ? 1 : 0) << "\n";
       per_step.push_back(1e3 * r.update.planning_time_s);
     }
+    file.commit();
   }
   timing["planning_time_per_step_ms"] = per_step;
-  openForWriting(root / "timing.json") << timing.dump(2) << "\n";
-  openForWriting(root / "metrics.json") << metricsToJson(result.metrics) << "\n";
+  writeText(root, "timing.json", timing.dump(2) + "\n");
+  writeText(root, "metrics.json", metricsToJson(result.metrics) + "\n");
 
   nlohmann::ordered_json run;
+  // Written last: "complete" only once every data file is in place; with figures to follow,
+  // the CLI sets it after the plotting script has finished (markRunComplete).
+  run["status"] = description_.figures_to_follow ? "drawing figures" : "complete";
   run["scenario"] = description_.scenario_name;
   run["planner"] = description_.planner;
   run["robot"] = description_.robot;
@@ -198,7 +295,7 @@ void RunRecorder::finish(const EpisodeResult& result) const {
   }
   run["snapshot_steps"] = snapshots;
   run["animation"] = description_.animation;
-  openForWriting(root / "run.json") << run.dump(2) << "\n";
+  writeText(root, "run.json", run.dump(2) + "\n");
 }
 
 }  // namespace riskplan

@@ -163,6 +163,7 @@ EpisodeResult replayScenario(const Scenario& scenario, const ReplayOptions& opti
   description.goal = toConfiguration(scenario.goal, setup.robot.type());
   description.animation = scenario.outputs.animation;
   description.field_resolution = scenario.outputs.field_resolution;
+  description.figures_to_follow = options.figures_to_follow;
   RunRecorder recorder(options.out_dir, description, *setup.world, setup.hazard);
 
   const int planned_steps = scenario.planner.type == PlannerKind::kIgpmp2

@@ -355,6 +355,9 @@ struct CampaignRunOptions {
   std::string out_dir;
   int threads = 0;     // 0: std::thread::hardware_concurrency()
   bool force = false;  // clear earlier results in out_dir instead of resuming them
+  // Hold an flock on out_dir/campaign.lock while running (the CLI takes it itself, to cover
+  // the plotting as well).
+  bool lock = true;
   // Called once before the first run and after every run, from the worker that finished it
   // (calls are serialised).
   std::function<void(const CampaignProgress&)> progress;

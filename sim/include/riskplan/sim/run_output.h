@@ -28,7 +28,17 @@ struct RunDescription {
   std::vector<int> snapshot_steps;
   bool animation = true;
   double field_resolution = 0.1;  // m
+  bool figures_to_follow = false;  // run.json says "drawing figures" rather than "complete"
 };
+
+// Every file riskplan writes in a run directory is listed, before it appears, in
+// out_dir/riskplan_manifest.txt (one relative path a line); `--force` removes exactly those.
+extern const char* const kManifestFile;
+void appendToManifest(const std::string& out_dir, const std::vector<std::string>& relative_paths);
+// The manifest's paths, only those that are relative and stay inside out_dir.
+std::vector<std::string> readManifest(const std::string& out_dir);
+// run.json's "status": "running" from the start of a replay, "complete" only at the end.
+void markRunComplete(const std::string& out_dir);
 
 // Serialises the metrics with fixed key order; every value is a deterministic function of the
 // scenario and seed (wall-clock times go to timing.json instead).
@@ -36,7 +46,8 @@ std::string metricsToJson(const EpisodeMetrics& metrics, int indent = 2);
 
 class RunRecorder {
  public:
-  // Creates out_dir (must not exist or be empty; the CLI enforces --force) and writes the
+  // Creates out_dir (must not exist or be empty; the CLI enforces --force), writes run.json
+  // with "status": "running", and writes the
   // static fields (true hazard, SDF) on the figure grid. Throws std::invalid_argument for a
   // non-positive field resolution and std::runtime_error naming the file it cannot write (as
   // do recordStep and finish).

@@ -54,6 +54,8 @@ struct ReplayOptions {
   ScenarioOverrides overrides;
   // Per-step progress line to this stream (nullptr: silent).
   std::function<void(const std::string&)> progress;
+  // run.json then says "drawing figures"; the caller marks it complete (markRunComplete).
+  bool figures_to_follow = false;
 };
 
 // runScenario plus the run directory (fields, CSVs, run.json, metrics.json, timing.json). The
