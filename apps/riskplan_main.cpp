@@ -3,6 +3,8 @@
 
 #include <unistd.h>
 
+#include <glog/logging.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -35,6 +37,10 @@ std::string defaultPlotScript() {
 
 int main(int argc, char** argv) {
   riskplan::installInterruptHandlers();
+  // Ceres reports a failed solve through glog on stderr; riskplan already reports each one in
+  // its own words (the step's "kept last plan" note), so only fatal glog messages remain.
+  // InitGoogleLogging is not called: it would write log files into /tmp.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{"riskplan: risk-aware motion planning in partially known environments"};
   app.set_version_flag("--version", riskplan::versionString());
   app.require_subcommand(1);

@@ -47,6 +47,8 @@ EpisodeMetrics measureExecutedPath(const World& world, const RobotModel& robot,
   const CollisionReport collisions = checkCollisions(world, robot, dense);
   m.collision_free = collisions.collision_free;
   m.min_clearance_m = collisions.min_clearance;
+  // Leaving the world counts as a collision; a positive clearance next to it would read as safe.
+  if (!collisions.inside_bounds) m.min_clearance_m = std::min(m.min_clearance_m, 0.0);
 
   // ∫ g ds by the trapezoid rule on the dense path; length above α by the fraction of each
   // segment whose linearly interpolated g exceeds α.
