@@ -8,6 +8,7 @@
 #include <stdlib.h>
 
 #include <array>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -23,8 +24,19 @@ struct CliRun {
   std::string output;  // stdout and stderr
 };
 
+// Every run is memory-capped (ASan's RSS limit in the sanitizer build, which cannot run
+// under ulimit -v), so a scenario that slips past the size limits fails the test instead of
+// swapping.
+std::string memoryCap() {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) {
+    const char* options = std::getenv("ASAN_OPTIONS");
+    return "ASAN_OPTIONS='" + std::string(options ? options : "") + ":hard_rss_limit_mb=2000' ";
+  }
+  return "ulimit -v 2048000; ";
+}
+
 CliRun run(const std::string& arguments) {
-  const std::string command = std::string(RISKPLAN_CLI) + " " + arguments + " 2>&1";
+  const std::string command = memoryCap() + std::string(RISKPLAN_CLI) + " " + arguments + " 2>&1";
   CliRun result;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;

@@ -21,6 +21,15 @@ namespace {
 volatile sig_atomic_t g_child_pid = 0;
 char g_message[2048] = "";
 std::size_t g_message_length = 0;
+char g_pending_file[4096] = "";
+
+void blockSignals(sigset_t* previous) {
+  sigset_t block;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigaddset(&block, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &block, previous);
+}
 
 void writeAll(const char* text, std::size_t length) {
   while (length > 0) {
@@ -46,6 +55,7 @@ void stopChild() {
 
 void onSignal(int signal_number) {
   stopChild();
+  if (g_pending_file[0] != '\0') ::unlink(g_pending_file);
   const char* name = signal_number == SIGINT ? "riskplan: interrupted (SIGINT)"
                                               : "riskplan: terminated (SIGTERM)";
   writeAll("\n", 1);
@@ -81,6 +91,15 @@ void setInterruptMessage(const std::string& line) {
   std::memcpy(g_message, line.data(), n);
   g_message[n] = '\0';
   g_message_length = n;
+  pthread_sigmask(SIG_SETMASK, &previous, nullptr);
+}
+
+void setPendingFile(const std::string& path) {
+  sigset_t previous;
+  blockSignals(&previous);
+  const std::size_t n = path.size() < sizeof(g_pending_file) ? path.size() : 0;
+  std::memcpy(g_pending_file, path.data(), n);
+  g_pending_file[n] = '\0';
   pthread_sigmask(SIG_SETMASK, &previous, nullptr);
 }
 

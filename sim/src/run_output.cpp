@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "riskplan/sim/interrupt.h"
+
 namespace riskplan {
 
 namespace fs = std::filesystem;
@@ -30,6 +32,7 @@ class AtomicFile {
   AtomicFile(const fs::path& root, const std::string& relative)
       : path_(root / relative), temporary_(path_.string() + ".tmp") {
     appendToManifest(root.string(), {relative});
+    setPendingFile(temporary_.string());
     out_.open(temporary_, std::ios::binary | std::ios::trunc);
     if (!out_) throw std::runtime_error("cannot write " + temporary_.string());
     out_.precision(9);
@@ -38,6 +41,7 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
   ~AtomicFile() {
     if (!committed_) {
+      setPendingFile("");
       out_.close();
       std::error_code ignored;
       fs::remove(temporary_, ignored);
@@ -50,6 +54,7 @@ class AtomicFile {
     out_.close();
     std::error_code error;
     fs::rename(temporary_, path_, error);
+    setPendingFile("");
     if (error) throw std::runtime_error("cannot replace " + path_.string() + ": " + error.message());
     committed_ = true;
   }

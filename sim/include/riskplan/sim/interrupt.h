@@ -18,6 +18,10 @@ void installInterruptHandlers();
 // signal name is put in front of it.
 void setInterruptMessage(const std::string& line);
 
+// The temporary file being written (AtomicFile), which the handler unlinks so that an
+// interrupted run leaves no stray .tmp; empty when none is.
+void setPendingFile(const std::string& path);
+
 // Runs argv (argv[0] a path) as a child in its own process group, so a terminal's Ctrl-C
 // reaches riskplan alone (which then stops the child) rather than raising a Python traceback
 // in the child. Returns the child's exit status, 128 + signal if it was killed, or -1 with
