@@ -160,7 +160,7 @@ constexpr double kMaxDeflateRatio = 1100.0;
 struct ImageHeader {
   std::int64_t width = 0;
   std::int64_t height = 0;
-  std::int64_t raw_bytes = 0;  // decoded pixel data: PNM exactly, PNG with row filter bytes
+  double raw_bytes = 0.0;  // decoded pixel data: PNM exactly, PNG with row filter bytes
   bool png = false;
 };
 
@@ -184,8 +184,9 @@ std::string readImageHeader(const std::string& bytes, ImageHeader* header) {
     const int depth = static_cast<unsigned char>(bytes[24]);
     const int colour = static_cast<unsigned char>(bytes[25]);
     const int channels = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1;
-    const std::int64_t row_bits = header->width * channels * std::max(depth, 1);
-    header->raw_bytes = header->height * (1 + (row_bits + 7) / 8);
+    // In double: IHDR holds up to 2^32 − 1 per side (found by fuzz_map as an overflow).
+    const double row_bits = static_cast<double>(header->width) * channels * std::max(depth, 1);
+    header->raw_bytes = static_cast<double>(header->height) * (1.0 + std::ceil(row_bits / 8.0));
     return {};
   }
   if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '6')) {
@@ -225,13 +226,14 @@ std::string readImageHeader(const std::string& bytes, ImageHeader* header) {
     return "PGM/PPM maxval " + std::to_string(maxval) + " is outside [1, 65535]";
   }
   const int channels = bytes[1] == '6' ? 3 : 1;
-  header->raw_bytes = header->width * header->height * channels * (maxval > 255 ? 2 : 1);
+  header->raw_bytes = static_cast<double>(header->width) * static_cast<double>(header->height) *
+                      channels * (maxval > 255 ? 2 : 1);
   if (header->width > 0 && header->height > 0 && header->width <= kMaxPixelsPerSide &&
       header->height <= kMaxPixelsPerSide && header->width * header->height <= kMaxPixels) {
     const std::int64_t have = static_cast<std::int64_t>(bytes.size() - at);
-    if (have < header->raw_bytes) {
+    if (static_cast<double>(have) < header->raw_bytes) {
       return "truncated PGM/PPM: " + std::to_string(have) + " bytes of pixel data, " +
-             std::to_string(header->raw_bytes) + " expected for " +
+             std::to_string(static_cast<std::int64_t>(header->raw_bytes)) + " expected for " +
              std::to_string(header->width) + " x " + std::to_string(header->height);
     }
   }
@@ -335,8 +337,7 @@ OccupancyGrid loadMapServerMap(const std::string& yaml_path) {
                " pixels; at most " + std::to_string(kMaxPixelsPerSide) + " per side and " +
                std::to_string(kMaxPixels) + " in total are allowed");
   }
-  if (header.png && static_cast<double>(file_bytes) * kMaxDeflateRatio <
-                        static_cast<double>(header.raw_bytes)) {
+  if (header.png && static_cast<double>(file_bytes) * kMaxDeflateRatio < header.raw_bytes) {
     image_fail("truncated or corrupt PNG: " + std::to_string(file_bytes) +
                " bytes cannot hold " + std::to_string(header.width) + " x " +
                std::to_string(header.height) + " pixels");

@@ -121,6 +121,7 @@ void checkYamlShape(const std::string& path, const std::string& text) {
   bool line_start = true;  // only spaces and tabs so far on this line
   char quote = 0;          // the open quote character, 0 outside quotes
   bool comment = false;
+  bool seen_content = false;  // anything but blanks, comments and "---" so far
   char previous = '\n';
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
@@ -141,6 +142,23 @@ void checkYamlShape(const std::string& path, const std::string& text) {
              "YAML syntax error: a tab character in the indentation; YAML indents with spaces "
              "only");
       }
+    }
+    // A ',' opening a line at depth 0 is never valid YAML (',' cannot start a plain scalar),
+    // and yaml-cpp 0.7 loops forever, allocating, on one that opens a document (found by
+    // fuzz_scenario).
+    // Indented, it can be block scalar text, unless nothing but comments came before.
+    if (c == ',' && line_start && depth == 0 && quote == 0 && !comment &&
+        (column == 1 || !seen_content)) {
+      fail(line, column, "YAML syntax error: a line starts with ',' outside a [ ] or { } list");
+    }
+    if (line_start && column == 1 && quote == 0 && text.compare(i, 3, "---") == 0) {
+      i += 2;  // a document marker is not content
+      column += 3;
+      previous = ' ';  // what follows the marker is read as the start of a line
+      continue;
+    }
+    if (c != ' ' && c != '\t' && c != '\r' && c != '#' && !comment && quote == 0) {
+      seen_content = true;
     }
     if (c != ' ' && c != '\t') line_start = false;
     if (!comment) {

@@ -1,0 +1,4 @@
+# expect: 2 map.map_server pixels; at most 20000 per side
+map: {map_server: maps/fuzz_ihdr_overflow.yaml}
+start: {position: [1, 1]}
+goal: {position: [3, 3]}
