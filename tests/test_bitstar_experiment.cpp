@@ -62,6 +62,7 @@ ExperimentRun runExperiment(const HazardField& hazard, BitStarObjective objectiv
   // is checked for collisions and kinematics only.
   PlanCheckSettings check_settings;
   check_settings.alpha = kAlpha;
+  check_settings.risk_whole_plan = false;  // as data/scenarios/experiment1_bitstar.yaml
   const PlanCheck check(std::make_shared<const World>(world), robot, check_settings,
                         settings.event_trigger ? std::make_shared<const RiskCost>(risk) : nullptr);
   ExperimentRun run;

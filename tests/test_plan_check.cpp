@@ -1,0 +1,165 @@
+// The plan check and the safety supervisor, judged by independent checks on the truth.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "riskplan/core/hazard_field.h"
+#include "riskplan/core/occupancy_grid.h"
+#include "riskplan/core/world.h"
+#include "riskplan/gp/gaussian_process.h"
+#include "riskplan/gp/risk_cost.h"
+#include "riskplan/optim/plan_check.h"
+#include "riskplan/sim/episode.h"
+#include "riskplan/core/scenario.h"
+#include "riskplan/sim/scenario_runner.h"
+
+namespace riskplan {
+namespace {
+
+std::shared_ptr<const World> openWorld() {
+  return std::make_shared<const World>(makeWorld(OccupancyGrid(Eigen::Vector2d::Zero(), 0.05, 200, 200)));
+}
+
+// A straight car plan along +x at speed v with the given heading function of time.
+std::vector<ReferenceSample> carPlan(double v, const std::function<double(double)>& heading,
+                                     const std::function<double(double)>& heading_rate) {
+  std::vector<ReferenceSample> plan;
+  for (int i = 0; i <= 100; ++i) {
+    const double t = 0.05 * i;
+    Eigen::Vector3d q(1.0 + v * t, 5.0, heading(t));
+    Eigen::Vector3d qd(v, 0.0, heading_rate(t));
+    plan.push_back({t, q, qd});
+  }
+  return plan;
+}
+
+RobotModel car() { return RobotModel(RobotType::kCar, {BodySphere{0.2, Eigen::Vector2d(0.15, 0)}}); }
+
+TEST(PlanCheck, AcceptsAStraightCarPlan) {
+  const PlanCheck check(openWorld(), car(), PlanCheckSettings{}, nullptr);
+  const PlanVerdict v = check.check(carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3);
+  EXPECT_TRUE(v.accepted) << v.reason;
+}
+
+TEST(PlanCheck, RejectsAHeadingThatWindsAlongAStraightStretch) {
+  const PlanCheck check(openWorld(), car(), PlanCheckSettings{}, nullptr);
+  // θ winds at 2 rad/s (under the 3 rad/s turn-rate limit) while the car drives straight.
+  const PlanVerdict v = check.check(carPlan(0.8, [](double t) { return 2.0 * t; }, [](double) { return 2.0; }), 0.0, 0.3);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_EQ(v.failed, PlanTest::kKinematics);
+}
+
+TEST(PlanCheck, RejectsATurnOverTheTurnRateLimit) {
+  PlanCheckSettings settings;
+  settings.max_turn_rate_radps = 1.0;
+  settings.max_slip_rad = 10.0;  // isolate the turn-rate test
+  const PlanCheck check(openWorld(), car(), settings, nullptr);
+  const PlanVerdict v = check.check(carPlan(0.8, [](double t) { return 2.0 * t; }, [](double) { return 2.0; }), 0.0, 0.3);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_EQ(v.failed, PlanTest::kKinematics);
+  EXPECT_NE(v.reason.find("turn-rate"), std::string::npos) << v.reason;
+}
+
+TEST(PlanCheck, RejectsAPlanThatLeavesTheWorld) {
+  const PlanCheck check(openWorld(), car(), PlanCheckSettings{}, nullptr);
+  const PlanVerdict v = check.check(carPlan(2.5, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_EQ(v.failed, PlanTest::kCollision);
+}
+
+TEST(PlanCheck, RejectsAPlanIntoKnownDangerByTheBelief) {
+  GpHyperparameters hyper{45.0, 1.0, 0.5};
+  auto gp = std::make_shared<GaussianProcess>(hyper);
+  for (double x = 5.0; x <= 5.5; x += 0.1) gp->addSample(Eigen::Vector2d(x, 5.0), 40.0);
+  RiskCostParameters p;
+  p.alpha = 10.0;
+  p.beta = 0.2;
+  auto risk = std::make_shared<const RiskCost>(gp, p);
+  PlanCheckSettings settings;
+  settings.alpha = 10.0;
+  const PlanCheck check(openWorld(), car(), settings, risk);
+  const PlanVerdict v = check.check(carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_EQ(v.failed, PlanTest::kRiskRemaining);  // the next move is clear, the plan is not
+  PlanCheckSettings execution_only = settings;
+  execution_only.risk_whole_plan = false;
+  const PlanCheck near(openWorld(), car(), execution_only, risk);
+  EXPECT_TRUE(near.check(carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3).accepted);
+}
+
+Scenario loadShipped(const std::string& name) {
+  return loadScenario(std::string(RISKPLAN_SOURCE_DIR) + "/data/scenarios/" + name + ".yaml");
+}
+
+// The world's edge is a wall: with the goal beyond a source near the lower edge the avoiding
+// plan stays inside the world and under α on the truth.
+TEST(Supervisor, OpenWorldAvoidingPlanStaysInsideAndUnderAlpha) {
+  Scenario s = loadShipped("source_on_line");
+  s.start.position = Eigen::Vector2d(1.0, 0.8);
+  s.goal.position = Eigen::Vector2d(9.0, 0.8);
+  s.hazard_sources.clear();
+  HazardSource source;
+  source.centre = Eigen::Vector2d(5.0, 0.6);
+  source.orbit_radius = 0.0;
+  s.hazard_sources.push_back(source);
+  const EpisodeResult r = runScenario(s);
+  EXPECT_TRUE(r.metrics.collision_free);
+  EXPECT_LE(r.metrics.max_true_hazard, s.risk.cost.alpha);
+  EXPECT_TRUE(r.metrics.goal_reached || r.metrics.infeasible) << r.metrics.verdict;
+  for (const RobotState& x : r.executed) {
+    EXPECT_TRUE(s.world.bounds.contains(x.q.head<2>()));
+  }
+}
+
+// A goal enclosed by a ring of hazard the robot has to learn: it must never exceed α on the
+// truth, and it ends either at the goal-less infeasible verdict or at the time limit, never by
+// driving through.
+TEST(Supervisor, NoPathUnderAlphaEndsWithTheInfeasibleVerdictAndStaysSafe) {
+  Scenario s = loadShipped("source_on_line");
+  s.hazard_sources.clear();
+  for (int k = 0; k < 12; ++k) {
+    HazardSource source;
+    const double a = 2.0 * M_PI * k / 12.0;
+    source.centre = Eigen::Vector2d(7.5 + 1.6 * std::cos(a), 7.5 + 1.6 * std::sin(a));
+    source.orbit_radius = 0.0;
+    source.gain = 100.0;
+    s.hazard_sources.push_back(source);
+  }
+  s.goal.position = Eigen::Vector2d(7.5, 7.5);
+  s.mission_time_limit_s = 60.0;
+  const EpisodeResult r = runScenario(s);
+  EXPECT_FALSE(r.metrics.goal_reached);
+  EXPECT_LE(r.metrics.max_true_hazard, s.risk.cost.alpha);
+  EXPECT_TRUE(r.metrics.collision_free);
+  EXPECT_TRUE(r.metrics.infeasible) << r.metrics.verdict;
+}
+
+// Over every shipped scenario: the executed part of every followed plan had r_β ≤ α by the
+// belief at the time it was accepted.
+TEST(Supervisor, EveryFollowedPlanWasUnderAlphaByTheBeliefWhenAccepted) {
+  for (const char* name : {"experiment2_car", "source_on_line", "corridor", "experiment1_bitstar"}) {
+    const Scenario s = loadShipped(name);
+    const EpisodeResult r = runScenario(s);
+    for (const StepRecord& step : r.steps) {
+      if (step.status != StepStatus::kAccepted && step.status != StepStatus::kRepaired) continue;
+      EXPECT_LE(step.executed_plan_risk, s.risk.cost.alpha + 1e-9) << name << " step " << step.step;
+    }
+  }
+}
+
+// Flexible arrival: a car whose route must detour far beyond what the duration allows still
+// reaches the goal (the horizon grows at the nominal speed).
+TEST(Supervisor, CarReachesItsGoalAfterALongDetour) {
+  Scenario s = loadShipped("experiment2_car");
+  s.duration_s = 9.0;  // the straight line's time at 0.9 m/s; the detour is longer
+  s.map.obstacles.circles.front().radius = 2.6;
+  const EpisodeResult r = runScenario(s);
+  EXPECT_TRUE(r.metrics.goal_reached) << r.metrics.verdict << " " << r.metrics.final_goal_distance_m;
+  EXPECT_TRUE(r.metrics.collision_free);
+  EXPECT_GT(r.metrics.time_to_goal_s, s.duration_s);
+}
+
+}  // namespace
+}  // namespace riskplan
