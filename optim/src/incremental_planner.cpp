@@ -183,12 +183,49 @@ void IncrementalGpmp2Planner::extendIfLate(const RobotState& state, PlanUpdate* 
   }
 }
 
+std::vector<Trajectory> IncrementalGpmp2Planner::globalInitialisations(const RobotState& state) const {
+  std::vector<Trajectory> out;
+  const std::shared_ptr<const RiskCost>& risk = optimizer_.riskCost();
+  if (!settings_.global_repair || risk == nullptr || !optimizer_.settings().use_risk) return out;
+  GlobalSearchSettings search = settings_.global_search;
+  search.clearance_m = std::max(search.clearance_m, optimizer_.robot().boundingRadius() +
+                                                        0.5 * search.resolution_m);
+  const double forbidden = settings_.forbidden_risk;
+  const GlobalSearchResult found = globalSearch(
+      optimizer_.world(), [&risk](const Eigen::Vector2d& x) { return risk->evaluate(x, false).cost; },
+      state.q.head<2>(), goal_q_.head<2>(), search,
+      [&risk, forbidden](const Eigen::Vector2d& x) { return risk->risk(x) > forbidden; });
+  const double dt = plan_.numStates() > 0 ? plan_.dt()
+                                          : optimizer_.settings().total_time_s /
+                                                optimizer_.settings().num_intervals;
+  const double speed = nominalSpeed() > 0.0 ? nominalSpeed() : 0.5;
+  const int cap = static_cast<int>(std::floor((settings_.mission_end_s - state.t) / dt + 1e-9));
+  for (const GlobalPath& path : found.paths) {
+    if (!(path.length_m > 0.0)) continue;
+    int intervals = static_cast<int>(std::ceil(path.length_m / (speed * dt)));
+    intervals = std::max(2, std::min(intervals, cap));
+    try {
+      Trajectory t = initialTrajectoryFromPath(path, state.q, goal_q_, intervals,
+                                               path.length_m / (intervals * dt));
+      Eigen::VectorXd x0(t.stateDim());
+      x0 << state.q, state.q_dot;
+      if (x0.size() == 6) x0[2] += kTwoPi * std::round((t.q(0)[2] - x0[2]) / kTwoPi);
+      t.setState(0, x0);
+      out.push_back(std::move(t));
+    } catch (const std::invalid_argument&) {
+      // A path whose ends do not match the state (e.g. snapped off the grid): skip it.
+    }
+  }
+  return out;
+}
+
 PlanUpdate IncrementalGpmp2Planner::repair(const RobotState& state, const PlanAcceptor& accept) {
   const auto started = std::chrono::steady_clock::now();
   std::vector<Trajectory> initial;
   if (plan_.numStates() > 0 && current_ < plan_.numIntervals()) {
     initial.push_back(retimed(state, remainingWaypoints()));
   }
+  for (Trajectory& t : globalInitialisations(state)) initial.push_back(std::move(t));
   const Trajectory line = retimed(state, {});
   initial.push_back(line);
   for (double offset : settings_.repair_offsets_m) {

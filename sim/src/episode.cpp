@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "riskplan/core/collision_checker.h"
+#include "riskplan/optim/global_search.h"
 
 namespace riskplan {
 
@@ -87,43 +88,18 @@ const char* toString(StepStatus status) {
 bool beliefAdmitsPath(const World& world, const RiskCost& risk, double alpha, double clearance_m,
                       const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
                       double resolution_m) {
-  const Eigen::Vector2d extent = world.bounds.max - world.bounds.min;
-  const int w = std::max(1, static_cast<int>(std::ceil(extent.x() / resolution_m)));
-  const int h = std::max(1, static_cast<int>(std::ceil(extent.y() / resolution_m)));
-  auto cellOf = [&](const Eigen::Vector2d& p) {
-    const int ix = std::clamp(static_cast<int>((p.x() - world.bounds.min.x()) / resolution_m), 0, w - 1);
-    const int iy = std::clamp(static_cast<int>((p.y() - world.bounds.min.y()) / resolution_m), 0, h - 1);
-    return iy * w + ix;
-  };
-  const int source = cellOf(start), target = cellOf(goal);
-  // 0 unknown, 1 free, 2 blocked; evaluated lazily (a GP query per visited cell only).
-  std::vector<unsigned char> state(static_cast<std::size_t>(w) * h, 0);
-  auto free = [&](int c) {
-    if (c == source || c == target) return true;
-    if (state[c] == 0) {
-      const Eigen::Vector2d p =
-          world.bounds.min + resolution_m * Eigen::Vector2d(c % w + 0.5, c / w + 0.5);
-      state[c] = world.sdf.distance(p) >= clearance_m && risk.risk(p) <= alpha ? 1 : 2;
-    }
-    return state[c] == 1;
-  };
-  std::vector<int> queue{source};
-  std::vector<bool> seen(state.size(), false);
-  seen[source] = true;
-  for (std::size_t head = 0; head < queue.size(); ++head) {
-    const int c = queue[head];
-    if (c == target) return true;
-    const int x = c % w, y = c / w;
-    const int neighbours[4][2] = {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}};
-    for (const auto& n : neighbours) {
-      if (n[0] < 0 || n[0] >= w || n[1] < 0 || n[1] >= h) continue;
-      const int next = n[1] * w + n[0];
-      if (seen[next] || !free(next)) continue;
-      seen[next] = true;
-      queue.push_back(next);
-    }
-  }
-  return false;
+  GlobalSearchSettings search;
+  search.resolution_m = resolution_m;
+  search.clearance_m = clearance_m;
+  search.max_candidates = 1;
+  search.time_budget_s = 1.0;
+  const GlobalSearchResult found = globalSearch(
+      world, {}, start, goal, search,
+      [&risk, alpha](const Eigen::Vector2d& x) { return risk.risk(x) > alpha; });
+  // Only a search that ran out of space proves "no path"; a blocked start (the robot stands
+  // where the belief is above α) or an exhausted budget proves nothing.
+  return !(found.status == GlobalSearchStatus::kUnreachable ||
+           found.status == GlobalSearchStatus::kGoalBlocked);
 }
 
 namespace {

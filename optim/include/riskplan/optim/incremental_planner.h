@@ -3,8 +3,10 @@
 // every support state a warm replan of the remaining trajectory with the traversed states held.
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 
+#include "riskplan/optim/global_search.h"
 #include "riskplan/optim/trajectory.h"
 #include "riskplan/optim/trajectory_optimizer.h"
 #include "riskplan/optim/online_planner.h"
@@ -25,6 +27,13 @@ struct IncrementalPlannerSettings {
   // repair(): lateral bends (m, sin profile to the line's left; negative = right) of the
   // straight line from the robot to the goal, tried after the re-timed last plan and the line.
   std::vector<double> repair_offsets_m{1.0, -1.0, 2.5, -2.5};
+  // repair(): also seed from a global search on the belief (global_search.h) — the cheapest
+  // path in each of several homotopy classes over f, with cells where r_β > forbidden_risk
+  // blocked — so a repair can switch to the other side of an obstacle or a hazard. Tried
+  // right after the re-timed last plan. Off without a risk cost.
+  bool global_repair = true;
+  GlobalSearchSettings global_search{0.2, 0.3, 3, 0.2};
+  double forbidden_risk = std::numeric_limits<double>::infinity();  // the plan check's α
 };
 
 // Step k: the robot has reached support time t_k. The executed state (position, heading,
@@ -51,9 +60,9 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   PlanUpdate start(const RobotState& state) override;
   PlanUpdate update(const RobotState& state) override;
   // Restarts from state (held as x_0 of a new trajectory at the same Δ) and tries, in order:
-  // the last plan's remaining path re-timed from state, the straight line to the goal, and the
-  // line bent by each of repair_offsets_m; the first whose solution is usable and that accept
-  // passes is adopted.
+  // the last plan's remaining path re-timed from state, the global search's candidates (best
+  // first), the straight line to the goal, and the line bent by each of repair_offsets_m; the
+  // first whose solution is usable and that accept passes is adopted.
   PlanUpdate repair(const RobotState& state, const PlanAcceptor& accept) override;
   double nextMoveEndTime(const RobotState& state) const override;
 
@@ -81,6 +90,8 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   // Makes a usable restart solution the plan: times restart at state.t, k = 0.
   void adopt(const RobotState& state, OptimizationResult result);
   double nominalSpeed() const;
+  // Initial trajectories from the global search on the current belief (empty without one).
+  std::vector<Trajectory> globalInitialisations(const RobotState& state) const;
 
   TrajectoryOptimizer optimizer_;
   IncrementalPlannerSettings settings_;

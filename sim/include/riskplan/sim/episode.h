@@ -146,8 +146,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
                          const PlanCheck& check, const EpisodeProgress& progress = {});
 
 // Whether the belief admits a path from start to goal through cells whose centre is at least
-// clearance_m from obstacles and the world's edge (by the SDF) and has r_β ≤ α (4-connected
-// grid at resolution_m; start and goal cells are always allowed).
+// clearance_m from obstacles and the world's edge and has r_β ≤ α (globalSearch at
+// resolution_m). False only when the search proves the goal unreachable or blocked.
 bool beliefAdmitsPath(const World& world, const RiskCost& risk, double alpha, double clearance_m,
                       const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
                       double resolution_m);
