@@ -15,6 +15,15 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(RISKPLAN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RISKPLAN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(RISKPLAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RISKPLAN_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang; implies the sanitizers)" OFF)
+if(RISKPLAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RISKPLAN_FUZZ=ON needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(RISKPLAN_SANITIZE ON)
+  # Coverage instrumentation for the whole library; the fuzzer's main is linked per target.
+  add_compile_options(-fsanitize=fuzzer-no-link -O1 -gline-tables-only)
+endif()
 
 if(RISKPLAN_SANITIZE)
   # -fno-sanitize-recover makes every UBSan report fatal, so CI fails on any report.
@@ -63,6 +72,9 @@ set_target_properties(riskplan PROPERTIES EXPORT_NAME riskplan VERSION ${PROJECT
                                           SOVERSION ${PROJECT_VERSION_MAJOR})
 
 add_subdirectory(apps)
+if(RISKPLAN_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(RISKPLAN_BUILD_TESTS)
   enable_testing()

@@ -13,6 +13,7 @@ packages=(
   nlohmann-json3-dev                               # metrics.json read/write
   libcli11-dev                                     # command-line parsing
   python3 python3-matplotlib python3-numpy         # figures and animations
+  clang libclang-rt-14-dev                         # fuzz targets (libFuzzer, .ci/run)
 )
 
 SUDO=""
