@@ -11,8 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const std::string directory = riskplan_fuzz::workDirectory().string();
   static const bool fixed = [&] {
-    std::ofstream(directory + "/fixed.pgm", std::ios::binary)
-        << "P5\n4 4\n255\n" << std::string(16, '\xff');
+    std::ofstream(directory + "/fixed.pgm", std::ios::binary) << "P5\n4 4\n255\n"
+                                                              << std::string(16, '\xff');
     std::ofstream(directory + "/fixed.yaml")
         << "image: image.bin\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
            "occupied_thresh: 0.65\nfree_thresh: 0.196\n";

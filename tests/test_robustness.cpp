@@ -5,13 +5,13 @@
 // cannot be used), so a regression fails instead of swapping. Large inputs are generated
 // here, never committed.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <stdlib.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
-#include <fcntl.h>
-#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -179,8 +179,8 @@ TEST(InputFiles, FifoAndDevicesAreRefusedNotRead) {
   const CliRun zero = run("validate /dev/zero");
   EXPECT_EQ(zero.status, 2) << zero.output;
   EXPECT_NE(zero.output.find("character device"), std::string::npos) << zero.output;
-  const CliRun campaign = run("campaign '" + fifo.string() + "' --out '" +
-                              (dir / "out").string() + "' --quiet --no-plots");
+  const CliRun campaign = run("campaign '" + fifo.string() + "' --out '" + (dir / "out").string() +
+                              "' --quiet --no-plots");
   EXPECT_EQ(campaign.status, 2) << campaign.output;
   fs::remove_all(dir);
 }
@@ -234,7 +234,8 @@ TEST(MapImages, OversizedAndTruncatedImagesAreRefusedBeforeDecoding) {
 
 TEST(OutputDirectory, ForceKeepsTheUsersOwnFilesInRiskplansFolders) {
   const fs::path out = freshDirectory("force");
-  ASSERT_EQ(run("replay '" + kScenario + "' --out '" + out.string() + "' --quiet --no-plots").status, 0);
+  ASSERT_EQ(
+      run("replay '" + kScenario + "' --out '" + out.string() + "' --quiet --no-plots").status, 0);
   for (const char* folder : {"figures", "plans", "fields"}) {
     fs::create_directories(out / folder);
     std::ofstream(out / folder / "mine.txt") << "keep me\n";
@@ -273,9 +274,8 @@ TEST(OutputDirectory, UnwritableOutIsBadInput) {
 pid_t spawnCli(const std::string& arguments, const fs::path& log) {
   const pid_t pid = fork();
   if (pid == 0) {
-    const std::string command =
-        memoryCap() + "exec " + std::string(RISKPLAN_CLI) + " " + arguments + " > '" +
-        log.string() + "' 2>&1";
+    const std::string command = memoryCap() + "exec " + std::string(RISKPLAN_CLI) + " " +
+                                arguments + " > '" + log.string() + "' 2>&1";
     execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -315,8 +315,8 @@ TEST(Interruption, SigintAndSigtermEndAReplayWith130And143AndAnIncompleteRunJson
 TEST(Campaigns, NonEmptyForeignDirectoryAndASecondCampaignAreRefused) {
   const fs::path out = freshDirectory("campaign");
   std::ofstream(out / "notes.txt") << "mine\n";
-  const CliRun foreign =
-      run("campaign '" + kCampaign + "' --out '" + out.string() + "' --episodes 1 --quiet --no-plots");
+  const CliRun foreign = run("campaign '" + kCampaign + "' --out '" + out.string() +
+                             "' --episodes 1 --quiet --no-plots");
   EXPECT_EQ(foreign.status, 2) << foreign.output;
   EXPECT_NE(foreign.output.find("holds no campaign"), std::string::npos) << foreign.output;
   fs::remove(out / "notes.txt");
@@ -325,8 +325,8 @@ TEST(Campaigns, NonEmptyForeignDirectoryAndASecondCampaignAreRefused) {
   const int fd = open((out / "campaign.lock").c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(fd, 0);
   ASSERT_EQ(flock(fd, LOCK_EX | LOCK_NB), 0);
-  const CliRun second =
-      run("campaign '" + kCampaign + "' --out '" + out.string() + "' --episodes 1 --quiet --no-plots");
+  const CliRun second = run("campaign '" + kCampaign + "' --out '" + out.string() +
+                            "' --episodes 1 --quiet --no-plots");
   EXPECT_EQ(second.status, 2) << second.output;
   EXPECT_NE(second.output.find("another campaign is running"), std::string::npos) << second.output;
   EXPECT_FALSE(fs::exists(out / "episodes.csv"));

@@ -76,8 +76,9 @@ std::string readConfigText(const std::string& path, const std::string& what,
     fail(0, 0, "is " + fileKind(info.st_mode) + ", not a " + what);
   }
   if (static_cast<std::uintmax_t>(info.st_size) > max_bytes) {
-    fail(0, 0, what + " is " + std::to_string(info.st_size) + " bytes; at most " +
-                   std::to_string(max_bytes) + " are read");
+    fail(0, 0,
+         what + " is " + std::to_string(info.st_size) + " bytes; at most " +
+             std::to_string(max_bytes) + " are read");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(0, 0, "cannot open " + what + " for reading");
@@ -171,8 +172,7 @@ void checkYamlShape(const std::string& path, const std::string& text) {
         }
       } else if (c == '#' && (previous == ' ' || previous == '\t' || previous == '\n')) {
         comment = true;
-      } else if ((c == '\'' || c == '"') &&
-                 std::strchr(" \t\n[{,:-", previous) != nullptr) {
+      } else if ((c == '\'' || c == '"') && std::strchr(" \t\n[{,:-", previous) != nullptr) {
         quote = c;
       } else if (c == '[' || c == '{') {
         if (++depth > kMaxYamlNesting) {

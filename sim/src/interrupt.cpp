@@ -1,15 +1,15 @@
 #include "riskplan/sim/interrupt.h"
 
+#include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
-#include <pthread.h>
 
 extern char** environ;
 
@@ -56,8 +56,8 @@ void stopChild() {
 void onSignal(int signal_number) {
   stopChild();
   if (g_pending_file[0] != '\0') ::unlink(g_pending_file);
-  const char* name = signal_number == SIGINT ? "riskplan: interrupted (SIGINT)"
-                                              : "riskplan: terminated (SIGTERM)";
+  const char* name =
+      signal_number == SIGINT ? "riskplan: interrupted (SIGINT)" : "riskplan: terminated (SIGTERM)";
   writeAll("\n", 1);
   writeAll(name, std::strlen(name));
   if (g_message_length > 0) {
@@ -109,8 +109,8 @@ int runChildProcess(const std::vector<std::string>& argv, std::string* error) {
   args.push_back(nullptr);
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF |
-                                            POSIX_SPAWN_SETSIGMASK);
+  posix_spawnattr_setflags(&attributes,
+                           POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
   posix_spawnattr_setpgroup(&attributes, 0);
   sigset_t defaults, empty;
   sigemptyset(&defaults);
