@@ -185,6 +185,23 @@ TEST(InputFiles, FifoAndDevicesAreRefusedNotRead) {
   fs::remove_all(dir);
 }
 
+TEST(InputFiles, NonUtf8NameIsRefusedBeforeTheRun) {
+  const fs::path dir = freshDirectory("utf8");
+  std::ofstream(dir / "named.yaml") << "name: caf\xe9\n" << kBase;
+  const CliRun named = run("validate '" + (dir / "named.yaml").string() + "'");
+  EXPECT_EQ(named.status, 2) << named.output;
+  EXPECT_NE(named.output.find("not valid UTF-8"), std::string::npos) << named.output;
+  // The default name is the file's stem, which the file's own check does not see.
+  const fs::path stem = dir / "caf\xe9.yaml";
+  std::ofstream(stem) << kBase;
+  const CliRun replay = run("replay '" + stem.string() + "' --out '" + (dir / "out").string() +
+                            "' --quiet --no-plots");
+  EXPECT_EQ(replay.status, 2) << replay.output;
+  EXPECT_NE(replay.output.find("name: must be UTF-8"), std::string::npos) << replay.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
 // A PNG whose header claims `side`² pixels; the data is a single empty row, which only a
 // check of the header before decoding can reject without allocating side² bytes.
 void writePngHeader(const fs::path& path, unsigned side) {

@@ -825,6 +825,12 @@ void Checker::checkAll() const {
 
 void Checker::checkBudget() const {
   const Scenario& s = scenario_;
+  // run.json and metrics carry the name; JSON needs UTF-8, and the default (the file's stem)
+  // or a scenario built in code did not pass the file's UTF-8 check.
+  require(firstInvalidUtf8(s.name) == std::string::npos, "name",
+          "must be UTF-8 text" + std::string(s.locations.count("name")
+                                                 ? ""
+                                                 : " (it defaults to the file name; set name)"));
   const RunEstimate e = estimateRun(s);
   auto over = [&](double value, double limit, const std::string& path, const std::string& what) {
     require(value <= limit, path,
