@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <ostream>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <new>
 #include <set>
 #include <stdexcept>
@@ -45,6 +46,15 @@ bool isRunFileName(const std::string& name) {
          numbered("step_", ".png");
 }
 
+// Whether run.json was written by riskplan (its keys), read before --force removes it.
+bool isLegacyRunJson(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return false;
+  const nlohmann::json run = nlohmann::json::parse(in, nullptr, false);
+  return run.is_object() && run.contains("scenario") && run.contains("planner") &&
+         run.contains("snapshot_steps");
+}
+
 // Returns an error message, or empty when out_dir may be written. --force removes what the
 // previous run's manifest lists and nothing else: a user's own files, also those in figures/,
 // plans/ or fields/, stay, and one that a run would overwrite is a refusal, not a deletion.
@@ -66,6 +76,9 @@ std::string prepareOutputDirectory(const std::string& out_dir, bool force) {
         fs::remove(path.string() + ".tmp", ec);
       }
       fs::remove(root / kManifestFile, ec);
+      // A run directory of a riskplan from before the manifest: its run.json says so, and
+      // the files in its folders that bear riskplan's names are taken to be riskplan's.
+      const bool legacy_run = !has_manifest && isLegacyRunJson(root / "run.json");
       if (!has_manifest) {
         for (const char* file : kOutputFiles) {
           if (fs::is_regular_file(fs::symlink_status(root / file, ec))) fs::remove(root / file, ec);
@@ -74,9 +87,17 @@ std::string prepareOutputDirectory(const std::string& out_dir, bool force) {
       for (const char* directory : kOutputDirectories) {
         const fs::path sub = root / directory;
         if (!fs::is_directory(sub, ec)) continue;
-        for (const auto& entry : fs::directory_iterator(sub, ec)) {
-          if (isRunFileName(entry.path().filename().string())) {
-            return "'" + entry.path().string() +
+        std::vector<fs::path> entries;
+        for (const auto& entry : fs::directory_iterator(sub, ec)) entries.push_back(entry.path());
+        for (const fs::path& entry : entries) {
+          if (!isRunFileName(entry.filename().string())) continue;
+          if (legacy_run && fs::is_regular_file(fs::symlink_status(entry, ec))) {
+            fs::remove(entry, ec);
+            continue;
+          }
+          {
+            const fs::path& path = entry;
+            return "'" + path.string() +
                    "' is not listed in riskplan's manifest, and this run would overwrite it; "
                    "move it away or use another --out directory";
           }
