@@ -266,8 +266,10 @@ TEST(OutputDirectory, ForceKeepsTheUsersOwnFilesInRiskplansFolders) {
   EXPECT_TRUE(fs::exists(out / "plans" / "plan_step_0000.csv"));
   EXPECT_NE(readFile(out / "run.json").find("\"status\": \"complete\""), std::string::npos);
 
-  // A file a run would write that riskplan did not write is a refusal, not a deletion.
+  // A file a run would write that riskplan did not write is a refusal, not a deletion (with
+  // neither a manifest nor riskplan's run.json, nothing says riskplan wrote it).
   fs::remove(out / "riskplan_manifest.txt");
+  fs::remove(out / "run.json");
   std::ofstream(out / "plans" / "plan_step_0007.csv") << "mine\n";
   const CliRun refused =
       run("replay '" + kScenario + "' --out '" + out.string() + "' --quiet --no-plots --force");
