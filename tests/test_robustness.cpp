@@ -5,13 +5,13 @@
 // cannot be used), so a regression fails instead of swapping. Large inputs are generated
 // here, never committed.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <stdlib.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
-#include <fcntl.h>
-#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -179,9 +179,26 @@ TEST(InputFiles, FifoAndDevicesAreRefusedNotRead) {
   const CliRun zero = run("validate /dev/zero");
   EXPECT_EQ(zero.status, 2) << zero.output;
   EXPECT_NE(zero.output.find("character device"), std::string::npos) << zero.output;
-  const CliRun campaign = run("campaign '" + fifo.string() + "' --out '" +
-                              (dir / "out").string() + "' --quiet --no-plots");
+  const CliRun campaign = run("campaign '" + fifo.string() + "' --out '" + (dir / "out").string() +
+                              "' --quiet --no-plots");
   EXPECT_EQ(campaign.status, 2) << campaign.output;
+  fs::remove_all(dir);
+}
+
+TEST(InputFiles, NonUtf8NameIsRefusedBeforeTheRun) {
+  const fs::path dir = freshDirectory("utf8");
+  std::ofstream(dir / "named.yaml") << "name: caf\xe9\n" << kBase;
+  const CliRun named = run("validate '" + (dir / "named.yaml").string() + "'");
+  EXPECT_EQ(named.status, 2) << named.output;
+  EXPECT_NE(named.output.find("not valid UTF-8"), std::string::npos) << named.output;
+  // The default name is the file's stem, which the file's own check does not see.
+  const fs::path stem = dir / "caf\xe9.yaml";
+  std::ofstream(stem) << kBase;
+  const CliRun replay = run("replay '" + stem.string() + "' --out '" + (dir / "out").string() +
+                            "' --quiet --no-plots");
+  EXPECT_EQ(replay.status, 2) << replay.output;
+  EXPECT_NE(replay.output.find("name: must be UTF-8"), std::string::npos) << replay.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
 }
 
@@ -234,7 +251,8 @@ TEST(MapImages, OversizedAndTruncatedImagesAreRefusedBeforeDecoding) {
 
 TEST(OutputDirectory, ForceKeepsTheUsersOwnFilesInRiskplansFolders) {
   const fs::path out = freshDirectory("force");
-  ASSERT_EQ(run("replay '" + kScenario + "' --out '" + out.string() + "' --quiet --no-plots").status, 0);
+  ASSERT_EQ(
+      run("replay '" + kScenario + "' --out '" + out.string() + "' --quiet --no-plots").status, 0);
   for (const char* folder : {"figures", "plans", "fields"}) {
     fs::create_directories(out / folder);
     std::ofstream(out / folder / "mine.txt") << "keep me\n";
@@ -248,8 +266,10 @@ TEST(OutputDirectory, ForceKeepsTheUsersOwnFilesInRiskplansFolders) {
   EXPECT_TRUE(fs::exists(out / "plans" / "plan_step_0000.csv"));
   EXPECT_NE(readFile(out / "run.json").find("\"status\": \"complete\""), std::string::npos);
 
-  // A file a run would write that riskplan did not write is a refusal, not a deletion.
+  // A file a run would write that riskplan did not write is a refusal, not a deletion (with
+  // neither a manifest nor riskplan's run.json, nothing says riskplan wrote it).
   fs::remove(out / "riskplan_manifest.txt");
+  fs::remove(out / "run.json");
   std::ofstream(out / "plans" / "plan_step_0007.csv") << "mine\n";
   const CliRun refused =
       run("replay '" + kScenario + "' --out '" + out.string() + "' --quiet --no-plots --force");
@@ -273,9 +293,8 @@ TEST(OutputDirectory, UnwritableOutIsBadInput) {
 pid_t spawnCli(const std::string& arguments, const fs::path& log) {
   const pid_t pid = fork();
   if (pid == 0) {
-    const std::string command =
-        memoryCap() + "exec " + std::string(RISKPLAN_CLI) + " " + arguments + " > '" +
-        log.string() + "' 2>&1";
+    const std::string command = memoryCap() + "exec " + std::string(RISKPLAN_CLI) + " " +
+                                arguments + " > '" + log.string() + "' 2>&1";
     execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -315,8 +334,8 @@ TEST(Interruption, SigintAndSigtermEndAReplayWith130And143AndAnIncompleteRunJson
 TEST(Campaigns, NonEmptyForeignDirectoryAndASecondCampaignAreRefused) {
   const fs::path out = freshDirectory("campaign");
   std::ofstream(out / "notes.txt") << "mine\n";
-  const CliRun foreign =
-      run("campaign '" + kCampaign + "' --out '" + out.string() + "' --episodes 1 --quiet --no-plots");
+  const CliRun foreign = run("campaign '" + kCampaign + "' --out '" + out.string() +
+                             "' --episodes 1 --quiet --no-plots");
   EXPECT_EQ(foreign.status, 2) << foreign.output;
   EXPECT_NE(foreign.output.find("holds no campaign"), std::string::npos) << foreign.output;
   fs::remove(out / "notes.txt");
@@ -325,8 +344,8 @@ TEST(Campaigns, NonEmptyForeignDirectoryAndASecondCampaignAreRefused) {
   const int fd = open((out / "campaign.lock").c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(fd, 0);
   ASSERT_EQ(flock(fd, LOCK_EX | LOCK_NB), 0);
-  const CliRun second =
-      run("campaign '" + kCampaign + "' --out '" + out.string() + "' --episodes 1 --quiet --no-plots");
+  const CliRun second = run("campaign '" + kCampaign + "' --out '" + out.string() +
+                            "' --episodes 1 --quiet --no-plots");
   EXPECT_EQ(second.status, 2) << second.output;
   EXPECT_NE(second.output.find("another campaign is running"), std::string::npos) << second.output;
   EXPECT_FALSE(fs::exists(out / "episodes.csv"));
