@@ -30,8 +30,10 @@ struct IncrementalPlannerSettings {
   // repair(): also seed from a global search on the belief (global_search.h) — the cheapest
   // path in each of several homotopy classes over f, with cells where r_β > forbidden_risk
   // blocked — so a repair can switch to the other side of an obstacle or a hazard. Tried
-  // right after the re-timed last plan. Off without a risk cost.
-  bool global_repair = true;
+  // right after the re-timed last plan. Off without a risk cost, and off by default: on the
+  // shipped source_on_line it led a repair along the α contour (max g 33 > α) — the seeds
+  // ride the belief, which lags the truth; the hybrid planner (next issue) is to measure it.
+  bool global_repair = false;
   GlobalSearchSettings global_search{0.2, 0.3, 3, 0.2};
   double forbidden_risk = std::numeric_limits<double>::infinity();  // the plan check's α
 };
