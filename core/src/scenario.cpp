@@ -1171,6 +1171,22 @@ std::vector<std::string> scenarioWarnings(const Scenario& s) {
            " GP samples; each GP update and risk query grows with the square of the count");
   warn(e.field_cells * e.steps > kWarnFieldCellSteps, "outputs.field_resolution",
        formatCount(e.field_cells * e.steps) + " belief field cells written (cells · steps)");
+  if (s.risk.enabled) {
+    // r_β of the GP prior N(0, s_f²): what the belief says about every place not yet sensed.
+    const double prior = RiskMetric(s.risk.cost.metric, s.risk.cost.beta)
+                             .value(0.0, std::sqrt(s.gp.hyperparameters.signal_variance));
+    const double alpha = s.risk.cost.alpha;
+    const double noise = std::sqrt(s.sensor.noise_variance);
+    warn(prior > alpha, "gp.signal_variance",
+         "the prior risk of unexplored space (r_beta of N(0, signal_variance) = " +
+             formatMeasure(prior) + ") is above alpha = " + formatNumber(alpha) +
+             ": every place the robot has not sensed counts as unsafe, so it may not move");
+    warn(prior <= alpha && prior >= alpha - noise, "gp.signal_variance",
+         "the prior risk of unexplored space (r_beta of N(0, signal_variance) = " +
+             formatMeasure(prior) + ") is within one sensor noise sigma (" + formatMeasure(noise) +
+             ") under alpha = " + formatNumber(alpha) +
+             ": the robot trusts unexplored space and learns of a hazard only on its slope");
+  }
   warn(s.risk.cost.beta < kWarnBeta, "risk.beta",
        formatNumber(s.risk.cost.beta) + " is far in the tail; the risk is ill-conditioned and "
        "planning may be slow (0.05 is the 95 % level)");
