@@ -136,12 +136,33 @@ TEST(SizeLimits, SlowButRunnableValuesValidateWithAWarning) {
   EXPECT_GE(checked, 4);
 }
 
-TEST(SizeLimits, ShippedScenariosValidateWithoutWarnings) {
+TEST(SizeLimits, ShippedScenariosValidateWithoutSizeWarnings) {
   for (const auto& entry : fs::directory_iterator(kSource / "data" / "scenarios")) {
     const CliRun validate = run("validate '" + entry.path().string() + "'");
     EXPECT_EQ(validate.status, 0) << validate.output;
-    EXPECT_EQ(validate.output.find("warning"), std::string::npos) << validate.output;
+    // The only warning a shipped scenario carries is about its prior (the shipped priors trust
+    // unexplored space, by design of the paper's experiments), never about its size.
+    std::istringstream lines(validate.output);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.find("warning") == std::string::npos) continue;
+      EXPECT_NE(line.find("prior risk of unexplored space"), std::string::npos) << line;
+    }
   }
+}
+
+TEST(PriorRisk, ValidateWarnsWhenUnexploredSpaceIsAboveAlpha) {
+  const fs::path dir = freshDirectory("prior");
+  const fs::path file = dir / "prior.yaml";
+  std::string text = readFile(kSource / "data" / "scenarios" / "source_on_line.yaml");
+  const std::string from = "signal_variance: 196";
+  text.replace(text.find(from), from.size(), "signal_variance: 400");
+  std::ofstream(file) << text;
+  const CliRun validate = run("validate '" + file.string() + "'");
+  EXPECT_EQ(validate.status, 0) << validate.output;
+  EXPECT_NE(validate.output.find("gp.signal_variance: warning: the prior risk of unexplored space"),
+            std::string::npos)
+      << validate.output;
+  EXPECT_NE(validate.output.find("may not move"), std::string::npos) << validate.output;
 }
 
 TEST(InputFiles, AFiftyMegabyteListIsRefusedUnparsed) {

@@ -205,6 +205,7 @@ const std::vector<std::string> kEpisodeColumns = {"episode",
                                                   "triggers",
                                                   "num_samples",
                                                   "error",
+                                                  "verdict",
                                                   "plan_time_median_ms",
                                                   "plan_time_p95_ms",
                                                   "plan_time_max_ms",
@@ -263,6 +264,7 @@ std::string toCsv(const CampaignEpisodeRow& r) {
                std::to_string(r.triggers),
                std::to_string(r.num_samples),
                quoteField(r.error),
+               r.verdict,
                formatExact(r.plan_time_median_ms),
                formatExact(r.plan_time_p95_ms),
                formatExact(r.plan_time_max_ms),
@@ -310,6 +312,7 @@ CampaignEpisodeRow parseEpisodeRow(const std::string& line) {
   r.triggers = static_cast<int>(f.integer());
   r.num_samples = static_cast<std::size_t>(f.unsignedInteger());
   r.error = f.text();
+  r.verdict = f.text();
   r.plan_time_median_ms = f.number();
   r.plan_time_p95_ms = f.number();
   r.plan_time_max_ms = f.number();
@@ -549,6 +552,7 @@ CampaignRun runDrawnEpisode(const CampaignConfig& config, const EpisodeDraw& dra
     row.steps = m.steps;
     row.replans = m.replans;
     row.failed_replans = m.failed_replans;
+    row.verdict = m.verdict;
     row.triggers = m.triggers;
     row.num_samples = m.num_samples;
     std::vector<double> plan_ms;

@@ -297,12 +297,23 @@ class OraclePlanner : public OnlinePlanner {
     return kept;
   }
 
-  // The oracle plans once, on the truth: there is nothing else to try.
-  PlanUpdate repair(const RobotState& /*state*/, const PlanAcceptor& /*accept*/) override {
-    PlanUpdate none;
-    none.plan_usable = false;
-    none.note = "the oracle does not replan";
-    return none;
+  // The oracle plans on the truth; a repair is a new plan on the truth from where it is.
+  PlanUpdate repair(const RobotState& state, const PlanAcceptor& accept) override {
+    const PlanUpdate previous = first_;
+    const double previous_start = start_time_;
+    const double previous_dt = dt_s_;
+    first_ = PlanUpdate{};
+    PlanUpdate fresh = start(state);
+    if (fresh.plan_usable && accept(fresh.plan)) {
+      fresh.note = "repaired (a new plan on the truth)";
+      return fresh;
+    }
+    first_ = previous;
+    start_time_ = previous_start;
+    dt_s_ = previous_dt;
+    fresh.plan_usable = false;
+    fresh.note = "repair failed: the new plan on the truth does not pass the plan check";
+    return fresh;
   }
 
   double nextMoveEndTime(const RobotState& state) const override {
@@ -392,7 +403,9 @@ EpisodeResult runOracleEpisode(const Scenario& scenario, const OracleSettings& s
   // GP, bounded by α), with the same collision and kinematic tests as every planner.
   RiskCostParameters truth_check = truth_cost;
   truth_check.alpha = scenario.risk.cost.alpha;
-  const PlanCheck check(world, robot, planCheckSettings(scenario),
+  PlanCheckSettings check_settings = planCheckSettings(scenario);
+  check_settings.extrapolate_slope = false;  // the truth needs no forecast
+  const PlanCheck check(world, robot, check_settings,
                         std::make_shared<const RiskCost>(truth->gpHandle(), truth_check));
   return runEpisode(*setup.world, setup.robot, setup.hazard, setup.start, episode, setup.gp,
                     *setup.risk, scenario.risk.cost.alpha, planner, check);

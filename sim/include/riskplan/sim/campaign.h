@@ -253,6 +253,9 @@ struct CampaignEpisodeRow {
   int triggers = 0;
   std::size_t num_samples = 0;
   std::string error;  // why the episode could not run (empty when it ran)
+  // How the mission ended: goal, time_limit, infeasible (no path under alpha by the belief),
+  // step_limit; empty when it could not run.
+  std::string verdict;
   // Wall clock (kCampaignTimingColumns): over the planning calls that computed a plan,
   // first plan included.
   double plan_time_median_ms = 0.0;
