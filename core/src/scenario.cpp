@@ -17,6 +17,8 @@
 
 #include "riskplan/core/scenario.h"
 
+#include "riskplan/core/format.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -91,35 +93,11 @@ std::string formatError(const SourceLocation& where, const std::string& key_path
   return oneLine(os.str());
 }
 
-// Shortest decimal that reads back as the same double, so "got 0.9999999" is never shown
-// as "got 1".
-std::string formatNumber(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[32];
-  for (int precision = 6; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
-
-// A measured quantity, to three significant digits ("-0.05", not "-0.0500000000000001").
-std::string formatMeasure(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.3g", value);
-  return buffer;
-}
-
 // A count: exact up to 10⁹, then three significant digits.
 std::string formatCount(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), value < 1e9 ? "%.0f" : "%.3g", value);
   return buffer;
-}
-
-std::string formatPoint(const Eigen::Vector2d& p) {
-  return "(" + formatNumber(p.x()) + ", " + formatNumber(p.y()) + ")";
 }
 
 std::string formatBounds(const WorldBounds& b) {

@@ -23,6 +23,7 @@
 
 #include "riskplan/core/text_input.h"
 #include "riskplan/core/version.h"
+#include "riskplan/core/format.h"
 #include "riskplan/sim/campaign.h"
 
 namespace riskplan {
@@ -33,15 +34,6 @@ namespace fs = std::filesystem;
 constexpr int kMaxEpisodes = 1000000;
 constexpr int kMaxSources = 50;
 constexpr const char* kTowardsGoal = "towards_goal";
-
-std::string formatNumber(double value) {
-  char buffer[32];
-  for (int precision = 6; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
 
 std::string joinNames(const std::vector<std::string>& names) {
   std::string out;
