@@ -97,8 +97,7 @@ PlanUpdate IncrementalGpmp2Planner::start(const RobotState& state) {
   }());
   last_result_ = optimizer_.optimize(initial, 1);
   plan_ = last_result_.trajectory;
-  PlanUpdate extended;
-  if (last_result_.report.solution_usable) extendIfLate(state, &extended);
+  if (last_result_.report.solution_usable) extendIfLate(state, nullptr);
   const PlanReport check = checkRemaining(plan_);
 
   PlanUpdate update;

@@ -376,11 +376,9 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       StepRecord r = makeRecord(step, now, PlanUpdate{}, 0.0);
       decide(r, now, StepStatus::kHolding);
       push(std::move(r));
-      if (result.steps.back().status == StepStatus::kHolding) {
-        // Nothing to approach with: hold for one decision period (time must advance).
-      } else {
-        continue;
-      }
+      // Nothing to approach with: fall through and hold for one decision period (time must
+      // advance); anything else is decided and runs from the next iteration.
+      if (result.steps.back().status != StepStatus::kHolding) continue;
     }
     const bool follow_now = result.steps.back().status == StepStatus::kAccepted ||
                             result.steps.back().status == StepStatus::kRepaired;
@@ -417,11 +415,12 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     push(std::move(r));
   }
 
-  EpisodeMetrics verdict_kept = std::move(result.metrics);
+  std::string verdict = std::move(result.metrics.verdict);
+  std::string verdict_reason = std::move(result.metrics.verdict_reason);
   EpisodeMetrics& m = result.metrics;
   m = measureExecutedPath(world, robot, hazard, alpha, result.executed, settings.density_m);
-  m.verdict = verdict_kept.verdict;
-  m.verdict_reason = verdict_kept.verdict_reason;
+  m.verdict = std::move(verdict);
+  m.verdict_reason = std::move(verdict_reason);
   const RobotState& last = result.executed.back();
   m.final_goal_distance_m = (position(last) - settings.goal).norm();
   m.goal_reached = atGoal(last);
