@@ -334,10 +334,12 @@ TEST(Interruption, SigintAndSigtermEndAReplayWith130And143AndAnIncompleteRunJson
     const fs::path out = freshDirectory("signal");
     const fs::path log = out.string() + ".log";
     const pid_t pid = spawnCli("replay '" + kScenario + "' --out '" + out.string() + "'", log);
-    // Interrupt once the episode is under way.
-    for (int i = 0; i < 600 && readFile(log).find("step   5/") == std::string::npos; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    // Interrupt once the episode is under way (its sixth progress line), well before its end.
+    const auto under_way = [&] { return readFile(log).find("\nstep   5 ") != std::string::npos; };
+    for (int i = 0; i < 600 && !under_way(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    EXPECT_TRUE(under_way()) << "no progress line 'step   5' within 12 s:\n" << readFile(log);
     kill(pid, signal_number);
     const int status = waitStatus(pid);
     EXPECT_EQ(status, 128 + signal_number) << readFile(log);

@@ -187,6 +187,11 @@ std::string readImageHeader(const std::string& bytes, ImageHeader* header) {
     // In double: IHDR holds up to 2^32 − 1 per side (found by fuzz_map as an overflow).
     const double row_bits = static_cast<double>(header->width) * channels * std::max(depth, 1);
     header->raw_bytes = static_cast<double>(header->height) * (1.0 + std::ceil(row_bits / 8.0));
+    // A header past the size limits is reported by the caller as that, before the chunks.
+    if (header->width > kMaxPixelsPerSide || header->height > kMaxPixelsPerSide ||
+        header->width * header->height > kMaxPixels) {
+      return {};
+    }
     // Walk the chunks (length, type, data, CRC) up to IEND: every chunk must lie inside the
     // file, and an IDAT chunk must not be empty — the system stb_image copies a zero-length
     // IDAT through a null buffer (undefined behaviour, found by fuzz_map).
@@ -195,7 +200,11 @@ std::string readImageHeader(const std::string& bytes, ImageHeader* header) {
       const std::string type = bytes.substr(at + 4, 4);
       if (static_cast<double>(at) + 12.0 + static_cast<double>(length) >
           static_cast<double>(bytes.size())) {
-        return "truncated PNG: chunk '" + type + "' runs past the end of the file";
+        const bool printable = std::all_of(type.begin(), type.end(), [](char c) {
+          return std::isalpha(static_cast<unsigned char>(c)) != 0;
+        });
+        return "truncated PNG: " + (printable ? "chunk '" + type + "'" : std::string("a chunk")) +
+               " at byte " + std::to_string(at) + " runs past the end of the file";
       }
       if (type == "IDAT" && length == 0) return "corrupt PNG: an empty IDAT chunk";
       if (type == "IEND") break;
