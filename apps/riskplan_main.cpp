@@ -57,6 +57,13 @@ int main(int argc, char** argv) {
   replay_cmd->add_flag("--quiet", replay.quiet, "no progress output");
   replay_cmd->add_flag("--no-plots", no_plots, "write data only, no figures");
   replay_cmd->add_flag("--no-risk", risk_off, "plan risk-unaware (ignore risk.enabled)");
+  int replay_episode = 0;
+  CLI::Option* episode_option = replay_cmd->add_option(
+      "--episode", replay_episode, "the file is a campaign: replay this episode of it (0-based)");
+  replay_cmd->add_option("--variant", replay.campaign_variant,
+                         "with --episode: the campaign variant to replay it with")
+      ->needs(episode_option);
+  episode_option->needs(replay_cmd->get_option("--variant"));
 
   std::string validate_path;
   CLI::App* validate_cmd = app.add_subcommand("validate", "check a scenario file without running it");
@@ -92,6 +99,7 @@ int main(int argc, char** argv) {
   if (*replay_cmd) {
     replay.plots = !no_plots;
     if (risk_off) replay.risk_enabled = false;
+    if (replay_cmd->count("--episode")) replay.campaign_episode = replay_episode;
     return riskplan::replayCommand(replay, std::cout, std::cerr);
   }
   if (*campaign_cmd) {

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "riskplan/sim/campaign.h"
+#include "riskplan/sim/commands.h"
 
 namespace riskplan {
 namespace {
@@ -194,6 +195,46 @@ std::string CampaignRunTest::config_path_;
 CampaignConfig* CampaignRunTest::config_ = nullptr;
 CampaignRunReport* CampaignRunTest::report_ = nullptr;
 std::vector<CampaignProgress> CampaignRunTest::progress_calls_;
+
+// `riskplan replay CAMPAIGN --episode K --variant V` drives exactly the run the campaign
+// made: its metrics.json holds the campaign row's numbers. Unknown episodes or variants, and
+// the oracle (which only runs inside a campaign), are bad input naming what exists.
+TEST_F(CampaignRunTest, ReplayingACampaignEpisodeReproducesItsRow) {
+  const CampaignEpisodeRow& row = report_->rows.at(2 * 3 + 0);  // episode 2, variant cvar
+  ASSERT_EQ(row.variant, "cvar");
+  ReplayCommandOptions options;
+  options.scenario_path = config_path_;
+  options.out_dir = (dir_->path() / "replayed").string();
+  options.quiet = true;
+  options.plots = false;
+  options.campaign_episode = 2;
+  options.campaign_variant = "cvar";
+  std::ostringstream out, err;
+  const int status = replayCommand(options, out, err);
+  EXPECT_EQ(status, row.success ? 0 : 1) << err.str();
+  const std::string metrics = readFile(fs::path(options.out_dir) / "metrics.json");
+  auto number = [&metrics](const std::string& key) {
+    const std::size_t at = metrics.find("\"" + key + "\": ");
+    return at == std::string::npos ? std::nan("") : std::stod(metrics.substr(at + key.size() + 4));
+  };
+  EXPECT_NEAR(number("max_true_hazard"), row.max_true_hazard, 1e-9 * (1.0 + row.max_true_hazard));
+  EXPECT_NEAR(number("path_length_m"), row.path_length_m, 1e-9 * (1.0 + row.path_length_m));
+
+  struct Bad {
+    int episode;
+    const char* variant;
+    const char* message;
+  };
+  for (const Bad& bad : {Bad{4, "cvar", "outside [0, 3]"}, Bad{0, "nope", "variants: cvar, bitstar, oracle"},
+                         Bad{0, "oracle", "only inside a campaign"}}) {
+    options.out_dir = (dir_->path() / ("bad_" + std::string(bad.variant))).string();
+    options.campaign_episode = bad.episode;
+    options.campaign_variant = bad.variant;
+    std::ostringstream bad_out, bad_err;
+    EXPECT_EQ(replayCommand(options, bad_out, bad_err), 2) << bad.variant;
+    EXPECT_NE(bad_err.str().find(bad.message), std::string::npos) << bad_err.str();
+  }
+}
 
 TEST_F(CampaignRunTest, FourEpisodeCampaignRunsEndToEnd) {
   const CampaignRunReport& r = *report_;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -89,6 +90,61 @@ TEST(PlanCheck, RejectsAPlanIntoKnownDangerByTheBelief) {
   EXPECT_TRUE(near.check(carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3).accepted);
 }
 
+// The belief of one reading z at `at` under the prior of the shipped point scenarios
+// (s_f² = 196, ℓ = 1, σ_n² = 0.5; CVaR β = 0.05, α = 30: prior risk 28.9).
+RiskCost oneReadingBelief(const Eigen::Vector2d& at, double z) {
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{196.0, 1.0, 0.5});
+  gp->addSample(at, z);
+  return RiskCost(gp, RiskCostParameters{});
+}
+
+TEST(BeliefRoute, WithoutDataTheRouteRunsToTheGoal) {
+  const World world = *openWorld();
+  const RiskCost belief = oneReadingBelief(Eigen::Vector2d(5.0, 9.0), 0.0);
+  const BeliefRoute route = beliefRoute(world, belief, 30.0, 0.2, Eigen::Vector2d(1, 1),
+                                        Eigen::Vector2d(9, 1), SupervisorSettings{});
+  ASSERT_EQ(route.kind, BeliefRoute::Kind::kToGoal) << route.reason;
+  EXPECT_NEAR((route.waypoints.back() - Eigen::Vector2d(9, 1)).norm(), 0.0, 1e-9);
+}
+
+// One reading of 13 raises the mean about it faster than it lowers σ: a ring with r_β > α
+// closes around the robot (math.md#exploring-the-safe-set). The route explores toward the
+// ring's edge, short of it, inside the safe set, never farther than explore_step_m.
+TEST(BeliefRoute, ARingOfUncertaintyIsExploredNotDeclaredInfeasible) {
+  const World world = *openWorld();
+  const Eigen::Vector2d start(5.0, 5.0);
+  const RiskCost belief = oneReadingBelief(start, 13.0);
+  ASSERT_GT(belief.risk(start + Eigen::Vector2d(1.0, 0.0)), 30.0);  // the ring
+  const SupervisorSettings settings;
+  const BeliefRoute route =
+      beliefRoute(world, belief, 30.0, 0.2, start, Eigen::Vector2d(9, 5), settings);
+  ASSERT_EQ(route.kind, BeliefRoute::Kind::kExplore) << route.reason;
+  double length = 0.0;
+  for (std::size_t i = 1; i < route.waypoints.size(); ++i) {
+    length += (route.waypoints[i] - route.waypoints[i - 1]).norm();
+    for (double f = 0.0; f <= 1.0; f += 0.05) {
+      const Eigen::Vector2d p = route.waypoints[i - 1] + f * (route.waypoints[i] - route.waypoints[i - 1]);
+      EXPECT_LE(belief.risk(p), 30.0) << p.transpose();
+    }
+  }
+  EXPECT_GE(length, settings.explore_min_m);
+  EXPECT_LE(length, settings.explore_step_m + 1e-9);
+  EXPECT_GT(route.waypoints.back().x(), start.x());  // toward the goal
+}
+
+// Readings of 60 across the whole world: no sample can make that wall safe, so the route
+// reports no progress (the infeasible verdict) instead of exploring into it.
+TEST(BeliefRoute, KnownDangerAcrossEveryRouteEndsTheMission) {
+  const World world = *openWorld();
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{196.0, 1.0, 0.5});
+  for (double y = 0.0; y <= 10.0; y += 0.2) gp->addSample(Eigen::Vector2d(5.0, y), 60.0);
+  const RiskCost belief(gp, RiskCostParameters{});
+  const BeliefRoute route = beliefRoute(world, belief, 30.0, 0.2, Eigen::Vector2d(1, 5),
+                                        Eigen::Vector2d(9, 5), SupervisorSettings{});
+  EXPECT_EQ(route.kind, BeliefRoute::Kind::kNoProgress);
+  EXPECT_NE(route.reason.find("known danger"), std::string::npos) << route.reason;
+}
+
 Scenario loadShipped(const std::string& name) {
   return loadScenario(std::string(RISKPLAN_SOURCE_DIR) + "/data/scenarios/" + name + ".yaml");
 }
@@ -136,6 +192,29 @@ TEST(Supervisor, NoPathUnderAlphaEndsWithTheInfeasibleVerdictAndStaysSafe) {
   EXPECT_TRUE(r.metrics.infeasible) << r.metrics.verdict;
 }
 
+// A robot that starts next to a source: its first reading (g = 13) closes a ring of
+// r_β > α around it by the belief. It explores out of the ring — away from the source, where
+// the truth falls — and reaches the goal with the true hazard under α.
+TEST(Supervisor, ARobotInsideARingOfUncertaintyExploresOutAndReachesTheGoal) {
+  Scenario s = loadShipped("source_on_line");
+  s.start.position = Eigen::Vector2d(1.0, 1.0);
+  s.goal.position = Eigen::Vector2d(9.0, 1.0);
+  s.hazard_sources.clear();
+  HazardSource source;
+  source.gain = 60.0;
+  source.width_x = source.width_y = 1.2;
+  source.orbit_radius = 0.0;
+  source.centre = Eigen::Vector2d(1.0, 1.0 + 1.2 * std::sqrt(std::log(60.0 / 13.0)));  // g = 13
+  s.hazard_sources.push_back(source);
+  const EpisodeResult r = runScenario(s);
+  EXPECT_TRUE(r.metrics.goal_reached) << r.metrics.verdict << ": " << r.metrics.verdict_reason;
+  EXPECT_TRUE(std::any_of(r.steps.begin(), r.steps.end(), [](const StepRecord& step) {
+    return step.status == StepStatus::kExploring;
+  }));
+  EXPECT_TRUE(r.metrics.collision_free);
+  EXPECT_LE(r.metrics.max_true_hazard, s.risk.cost.alpha);
+}
+
 // Over every shipped scenario: the executed part of every followed plan had r_β ≤ α by the
 // belief at the time it was accepted.
 TEST(Supervisor, EveryFollowedPlanWasUnderAlphaByTheBeliefWhenAccepted) {
@@ -143,7 +222,7 @@ TEST(Supervisor, EveryFollowedPlanWasUnderAlphaByTheBeliefWhenAccepted) {
     const Scenario s = loadShipped(name);
     const EpisodeResult r = runScenario(s);
     for (const StepRecord& step : r.steps) {
-      if (step.status != StepStatus::kAccepted && step.status != StepStatus::kRepaired) continue;
+      if (!followsPlan(step.status)) continue;
       EXPECT_LE(step.executed_plan_risk, s.risk.cost.alpha + 1e-9) << name << " step " << step.step;
     }
   }

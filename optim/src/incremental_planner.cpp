@@ -194,23 +194,10 @@ std::vector<Trajectory> IncrementalGpmp2Planner::globalInitialisations(const Rob
       optimizer_.world(), [&risk](const Eigen::Vector2d& x) { return risk->evaluate(x, false).cost; },
       state.q.head<2>(), goal_q_.head<2>(), search,
       [&risk, forbidden](const Eigen::Vector2d& x) { return risk->risk(x) > forbidden; });
-  const double dt = plan_.numStates() > 0 ? plan_.dt()
-                                          : optimizer_.settings().total_time_s /
-                                                optimizer_.settings().num_intervals;
-  const double speed = nominalSpeed() > 0.0 ? nominalSpeed() : 0.5;
-  const int cap = static_cast<int>(std::floor((settings_.mission_end_s - state.t) / dt + 1e-9));
   for (const GlobalPath& path : found.paths) {
     if (!(path.length_m > 0.0)) continue;
-    int intervals = static_cast<int>(std::ceil(path.length_m / (speed * dt)));
-    intervals = std::max(2, std::min(intervals, cap));
     try {
-      Trajectory t = initialTrajectoryFromPath(path, state.q, goal_q_, intervals,
-                                               path.length_m / (intervals * dt));
-      Eigen::VectorXd x0(t.stateDim());
-      x0 << state.q, state.q_dot;
-      if (x0.size() == 6) x0[2] += kTwoPi * std::round((t.q(0)[2] - x0[2]) / kTwoPi);
-      t.setState(0, x0);
-      out.push_back(std::move(t));
+      out.push_back(alongPath(state, path, goal_q_));
     } catch (const std::invalid_argument&) {
       // A path whose ends do not match the state (e.g. snapped off the grid): skip it.
     }
@@ -233,6 +220,16 @@ PlanUpdate IncrementalGpmp2Planner::repair(const RobotState& state, const PlanAc
     bent.setState(0, line.x(0));
     initial.push_back(std::move(bent));
   }
+  PlanUpdate update = firstAccepted(state, initial, accept, "repaired", "repair failed");
+  update.planning_time_s = secondsSince(started);
+  return update;
+}
+
+PlanUpdate IncrementalGpmp2Planner::firstAccepted(const RobotState& state,
+                                                  const std::vector<Trajectory>& initial,
+                                                  const PlanAcceptor& accept,
+                                                  const std::string& accepted_note,
+                                                  const std::string& failed_note) {
   PlanUpdate update;
   update.replanned = true;
   update.plan_usable = false;
@@ -249,10 +246,9 @@ PlanUpdate IncrementalGpmp2Planner::repair(const RobotState& state, const PlanAc
     std::vector<ReferenceSample> candidate = reference();
     if (accept(candidate)) {
       update.plan_usable = true;
-      update.note = "repaired (initialisation " + std::to_string(k + 1) + " of " +
+      update.note = accepted_note + " (initialisation " + std::to_string(k + 1) + " of " +
                     std::to_string(initial.size()) + ")";
       update.plan = std::move(candidate);
-      update.planning_time_s = secondsSince(started);
       return update;
     }
     last_reason = "no initialisation passed the plan check";
@@ -260,8 +256,65 @@ PlanUpdate IncrementalGpmp2Planner::repair(const RobotState& state, const PlanAc
     current_ = previous_current;
     start_time_ = previous_start;
   }
-  update.note = "repair failed: " + last_reason;
+  update.note = failed_note + ": " + last_reason;
   update.plan = plan_.numStates() > 0 ? reference() : std::vector<ReferenceSample>{};
+  return update;
+}
+
+Trajectory IncrementalGpmp2Planner::alongPath(const RobotState& state, const GlobalPath& path,
+                                              const Eigen::VectorXd& end_q,
+                                              double speed_mps) const {
+  const double dt = plan_.numStates() > 0 ? plan_.dt()
+                                          : optimizer_.settings().total_time_s /
+                                                optimizer_.settings().num_intervals;
+  const double speed = speed_mps > 0.0 ? speed_mps : nominalSpeed() > 0.0 ? nominalSpeed() : 0.5;
+  const int cap = static_cast<int>(std::floor((settings_.mission_end_s - state.t) / dt + 1e-9));
+  int intervals = static_cast<int>(std::ceil(path.length_m / (speed * dt)));
+  intervals = std::max(2, std::min(intervals, cap));
+  Trajectory t = initialTrajectoryFromPath(path, state.q, end_q, intervals,
+                                           path.length_m / (intervals * dt));
+  Eigen::VectorXd x0(t.stateDim());
+  x0 << state.q, state.q_dot;
+  if (x0.size() == 6) x0[2] += kTwoPi * std::round((t.q(0)[2] - x0[2]) / kTwoPi);
+  t.setState(0, x0);
+  return t;
+}
+
+PlanUpdate IncrementalGpmp2Planner::followRoute(const RobotState& state,
+                                                const std::vector<Eigen::Vector2d>& route,
+                                                bool ends_at_goal, double speed_mps,
+                                                const PlanAcceptor& accept) {
+  const auto started = std::chrono::steady_clock::now();
+  PlanUpdate update;
+  update.plan_usable = false;
+  GlobalPath path;
+  path.waypoints = route;
+  if (!path.waypoints.empty()) path.waypoints.front() = state.q.head<2>();
+  if (ends_at_goal && !path.waypoints.empty()) path.waypoints.back() = goal_q_.head<2>();
+  for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
+    path.length_m += (path.waypoints[i] - path.waypoints[i - 1]).norm();
+  }
+  if (path.waypoints.size() < 2 || !(path.length_m > 1e-6)) {
+    update.note = "route: too short to follow";
+    return update;
+  }
+  Eigen::VectorXd end_q = goal_q_;
+  if (!ends_at_goal) {  // at rest at the route's end, the car along its last segment
+    end_q = state.q;
+    end_q.head<2>() = path.waypoints.back();
+    if (end_q.size() == 3) {
+      const Eigen::Vector2d tangent =
+          path.waypoints.back() - path.waypoints[path.waypoints.size() - 2];
+      end_q[2] = std::atan2(tangent.y(), tangent.x());
+    }
+  }
+  try {
+    update = firstAccepted(state, {alongPath(state, path, end_q, speed_mps)}, accept,
+                           ends_at_goal ? "route on the belief" : "exploring",
+                           ends_at_goal ? "route on the belief failed" : "exploring failed");
+  } catch (const std::invalid_argument& e) {
+    update.note = std::string("route: ") + e.what();
+  }
   update.planning_time_s = secondsSince(started);
   return update;
 }

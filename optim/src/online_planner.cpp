@@ -18,4 +18,14 @@ ReferenceSample sampleReference(const std::vector<ReferenceSample>& reference, d
   return {t, (1.0 - s) * a.q + s * b.q, (1.0 - s) * a.q_dot + s * b.q_dot};
 }
 
+PlanUpdate OnlinePlanner::followRoute(const RobotState& /*state*/,
+                                      const std::vector<Eigen::Vector2d>& /*route*/,
+                                      bool /*ends_at_goal*/, double /*speed_mps*/,
+                                      const PlanAcceptor& /*accept*/) {
+  PlanUpdate update;
+  update.plan_usable = false;
+  update.note = name() + " cannot follow a route";
+  return update;
+}
+
 }  // namespace riskplan

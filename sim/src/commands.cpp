@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "riskplan/core/scenario.h"
+#include "riskplan/sim/campaign.h"
 #include "riskplan/sim/interrupt.h"
 #include "riskplan/sim/run_output.h"
 #include "riskplan/sim/scenario_runner.h"
@@ -138,6 +139,33 @@ Scenario loadChecked(const std::string& path, std::ostream& err) {
   return scenario;
 }
 
+// Episode `episode` of the campaign at `path` as variant `variant_name` runs it. Throws
+// std::invalid_argument for an episode or variant the campaign does not have.
+Scenario campaignEpisodeScenario(const std::string& path, int episode,
+                                 const std::string& variant_name) {
+  const CampaignConfig config = loadCampaign(path);
+  if (episode < 0 || episode >= config.episodes) {
+    throw std::invalid_argument("--episode " + std::to_string(episode) + " is outside [0, " +
+                                std::to_string(config.episodes - 1) + "] (" +
+                                std::to_string(config.episodes) + " episodes in " + path + ")");
+  }
+  std::string names;
+  for (std::size_t v = 0; v < config.variants.size(); ++v) {
+    const CampaignVariant& variant = config.variants[v];
+    if (variant.name != variant_name) {
+      names += (names.empty() ? "" : ", ") + variant.name;
+      continue;
+    }
+    if (variant.kind == VariantKind::kOracle) {
+      throw std::invalid_argument("--variant " + variant_name +
+                                  ": the oracle is replayed only inside a campaign");
+    }
+    return variantScenario(config, episodeScenario(config, episode), v);
+  }
+  throw std::invalid_argument("--variant '" + variant_name + "' is not a variant of " + path +
+                              " (variants: " + names + ")");
+}
+
 }  // namespace
 
 int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err) {
@@ -159,7 +187,16 @@ int validateCommand(const std::string& scenario_path, std::ostream& out, std::os
 int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::ostream& err) {
   Scenario scenario;
   try {
-    scenario = loadChecked(options.scenario_path, err);
+    if (options.campaign_episode) {
+      scenario = campaignEpisodeScenario(options.scenario_path, *options.campaign_episode,
+                                         options.campaign_variant);
+      validateScenario(scenario, buildWorld(scenario));
+    } else {
+      scenario = loadChecked(options.scenario_path, err);
+    }
+  } catch (const std::invalid_argument& e) {
+    err << "riskplan replay: " << e.what() << "\n";
+    return 2;
   } catch (const ScenarioError& e) {
     err << e.what() << "\n";
     return 2;
@@ -188,7 +225,13 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
   EpisodeResult result;
   const auto started = std::chrono::steady_clock::now();
   try {
-    if (!options.quiet) out << "replaying " << options.scenario_path << " -> " << options.out_dir << "\n";
+    if (!options.quiet) {
+      out << "replaying " << options.scenario_path;
+      if (options.campaign_episode) {
+        out << " episode " << *options.campaign_episode << " variant " << options.campaign_variant;
+      }
+      out << " -> " << options.out_dir << "\n";
+    }
     result = replayScenario(scenario, replay);
   } catch (const std::bad_alloc&) {
     err << "riskplan replay: " << options.scenario_path

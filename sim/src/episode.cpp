@@ -72,6 +72,11 @@ EpisodeMetrics measureExecutedPath(const World& world, const RobotModel& robot,
   return m;
 }
 
+bool followsPlan(StepStatus status) {
+  return status == StepStatus::kAccepted || status == StepStatus::kRepaired ||
+         status == StepStatus::kExploring;
+}
+
 const char* toString(StepStatus status) {
   switch (status) {
     case StepStatus::kAccepted: return "accepted";
@@ -79,27 +84,128 @@ const char* toString(StepStatus status) {
     case StepStatus::kStopped: return "stopped";
     case StepStatus::kHolding: return "holding";
     case StepStatus::kRetreating: return "retreating";
+    case StepStatus::kExploring: return "exploring";
     case StepStatus::kInfeasible: return "infeasible";
     case StepStatus::kGoal: return "goal";
   }
   return "?";
 }
 
-bool beliefAdmitsPath(const World& world, const RiskCost& risk, double alpha, double clearance_m,
-                      const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
-                      double resolution_m) {
+namespace {
+
+// The polyline's first `length_m` metres.
+std::vector<Eigen::Vector2d> polylinePrefix(const std::vector<Eigen::Vector2d>& polyline,
+                                            double length_m) {
+  std::vector<Eigen::Vector2d> out{polyline.front()};
+  double travelled = 0.0;
+  for (std::size_t i = 1; i < polyline.size(); ++i) {
+    const double step = (polyline[i] - polyline[i - 1]).norm();
+    if (travelled + step >= length_m) {
+      const double f = step > 0.0 ? (length_m - travelled) / step : 0.0;
+      out.push_back(polyline[i - 1] + f * (polyline[i] - polyline[i - 1]));
+      return out;
+    }
+    travelled += step;
+    out.push_back(polyline[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+BeliefRoute beliefRoute(const World& world, const RiskCost& risk, double alpha,
+                        double clearance_m, const Eigen::Vector2d& start,
+                        const Eigen::Vector2d& goal, const SupervisorSettings& settings) {
+  BeliefRoute route;
   GlobalSearchSettings search;
-  search.resolution_m = resolution_m;
+  search.resolution_m = settings.feasibility_resolution_m;
   search.clearance_m = clearance_m;
   search.max_candidates = 1;
   search.time_budget_s = 1.0;
-  const GlobalSearchResult found = globalSearch(
-      world, {}, start, goal, search,
-      [&risk, alpha](const Eigen::Vector2d& x) { return risk.risk(x) > alpha; });
-  // Only a search that ran out of space proves "no path"; a blocked start (the robot stands
-  // where the belief is above α) or an exhausted budget proves nothing.
-  return !(found.status == GlobalSearchStatus::kUnreachable ||
-           found.status == GlobalSearchStatus::kGoalBlocked);
+  const auto unsafe = [&risk, alpha](const Eigen::Vector2d& x) { return risk.risk(x) > alpha; };
+  if (unsafe(start)) {
+    route.reason = "the robot stands where r_beta > alpha";
+    return route;
+  }
+  const GlobalSearchResult safe = globalSearch(world, {}, start, goal, search, unsafe);
+  if (safe.ok()) {
+    route.kind = BeliefRoute::Kind::kToGoal;
+    route.waypoints = safe.paths.front().waypoints;
+    return route;
+  }
+  // Only a search that ran out of space proves "no path under α"; anything else proves nothing.
+  if (safe.status != GlobalSearchStatus::kUnreachable &&
+      safe.status != GlobalSearchStatus::kGoalBlocked) {
+    route.reason = safe.message;
+    return route;
+  }
+  // No path under α: explore (docs/math.md#exploring-the-safe-set). Exploring keeps a margin
+  // δ = min(c_β σ_n, (α − r_prior)/2) below α; a point is known danger when even a reading
+  // there, leaving σ ≈ σ_n, would not bring r_β under α − δ at today's mean — sampling cannot
+  // open it. The cheapest route that avoids known danger and prices each metre of
+  // r_β > α − δ at 1 + penalty is walked from the robot to its first such point.
+  const GaussianProcess& gp = risk.gp();
+  const double noise_sd = std::sqrt(gp.hyperparameters().noise_variance);
+  const double prior = risk.metric().value(0.0, std::sqrt(gp.hyperparameters().signal_variance));
+  const double bound = alpha - std::clamp(std::min(risk.metric().coefficient() * noise_sd,
+                                                   0.5 * (alpha - prior)),
+                                          0.0, std::numeric_limits<double>::max());
+  const auto uncertain = [&risk, bound](const Eigen::Vector2d& x) { return risk.risk(x) > bound; };
+  // Exploring is for a ring of uncertainty about moderate readings, never for creeping up a
+  // source's flank: where the mean exceeds α/2 the posterior lags a steep truth by more than
+  // the margin (math.md), so such points count as known danger too — except the robot's own
+  // cell, which must stay open for the search to start.
+  const double mean_cap = 0.5 * alpha;
+  if (gp.predict(start, false).mean > mean_cap) {
+    route.kind = BeliefRoute::Kind::kNoProgress;
+    route.reason = "no path under alpha by the belief, and the robot stands where the mean "
+                   "hazard is above alpha/2 (no exploring there)";
+    return route;
+  }
+  const auto known_danger = [&gp, &risk, noise_sd, bound, mean_cap](const Eigen::Vector2d& x) {
+    const double mean = gp.predict(x, false).mean;
+    return mean > mean_cap || risk.metric().value(mean, noise_sd) > bound;
+  };
+  const double penalty = settings.explore_penalty;
+  const GlobalSearchResult priced = globalSearch(
+      world,
+      [&uncertain, penalty](const Eigen::Vector2d& x) { return uncertain(x) ? 1.0 + penalty : 1.0; },
+      start, goal, search, known_danger);
+  if (!priced.ok()) {
+    route.kind = BeliefRoute::Kind::kNoProgress;
+    route.reason = priced.status == GlobalSearchStatus::kUnreachable ||
+                           priced.status == GlobalSearchStatus::kGoalBlocked
+                       ? "no path under alpha by the belief: known danger or obstacles close "
+                         "every route to the goal"
+                       : "no path under alpha by the belief, and no route to explore (" +
+                             priced.message + ")";
+    return route;
+  }
+  const std::vector<Eigen::Vector2d>& path = priced.paths.front().waypoints;
+  const double h = 0.25 * search.resolution_m;
+  double first_unsafe = std::numeric_limits<double>::infinity();
+  double travelled = 0.0;
+  for (std::size_t i = 1; i < path.size() && !std::isfinite(first_unsafe); ++i) {
+    const double length = (path[i] - path[i - 1]).norm();
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / h)));
+    for (int k = 1; k <= pieces; ++k) {
+      if (uncertain(path[i - 1] + (path[i] - path[i - 1]) * (static_cast<double>(k) / pieces))) {
+        first_unsafe = travelled + length * k / pieces;
+        break;
+      }
+    }
+    travelled += length;
+  }
+  const double move = std::min(first_unsafe - settings.explore_back_off_m, settings.explore_step_m);
+  if (!(move >= settings.explore_min_m)) {
+    route.kind = BeliefRoute::Kind::kNoProgress;
+    route.reason = "no path under alpha by the belief, and the edge of its safe set toward the "
+                   "goal is explored";
+    return route;
+  }
+  route.kind = BeliefRoute::Kind::kExplore;
+  route.waypoints = polylinePrefix(path, move);
+  return route;
 }
 
 namespace {
@@ -260,7 +366,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
 
   // Decides what the robot does after the proposal made at state s; fills the record.
   auto decide = [&](StepRecord& r, const RobotState& s, StepStatus previous) {
-    const bool moving_on = previous == StepStatus::kAccepted || previous == StepStatus::kRepaired;
+    const bool moving_on = followsPlan(previous);
     if (moving_on && !r.update.plan.empty()) {
       const PlanVerdict verdict =
           check.check(r.update.plan, s.t, std::min(planner.nextMoveEndTime(s), r.update.plan.back().t));
@@ -302,14 +408,39 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       return;
     }
     if (moving_on || previous == StepStatus::kStopped) retreat_from = result.executed.size() - 1;
-    // At rest (or retreating) and nothing passes: does the belief still admit a path?
-    if (!beliefAdmitsPath(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
-                          robot.boundingRadius(), position(s), settings.goal,
-                          sup.feasibility_resolution_m)) {
+    // At rest (or retreating) and nothing passes: the belief's own route to the goal, or a
+    // short move toward the edge of its safe set; the mission ends when neither exists.
+    const BeliefRoute route =
+        beliefRoute(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
+                    robot.boundingRadius(), position(s), settings.goal, sup);
+    if (route.kind == BeliefRoute::Kind::kNoProgress) {
       r.status = StepStatus::kInfeasible;
-      result.metrics.verdict_reason = "no path under alpha by the belief";
+      result.metrics.verdict_reason = route.reason;
       finished = true;
       return;
+    }
+    if (route.kind != BeliefRoute::Kind::kUnknown) {
+      const bool to_goal = route.kind == BeliefRoute::Kind::kToGoal;
+      std::vector<std::pair<std::vector<Eigen::Vector2d>, bool>> tries{{route.waypoints, to_goal}};
+      // A route to the goal the planner cannot follow whole is still safe to start along.
+      if (to_goal) tries.push_back({polylinePrefix(route.waypoints, sup.explore_step_m), false});
+      for (const auto& [waypoints, ends_at_goal] : tries) {
+        PlanUpdate routed = planner.followRoute(
+            s, waypoints, ends_at_goal, ends_at_goal ? 0.0 : sup.explore_speed_mps, acceptor(s));
+        r.update.planning_time_s += routed.planning_time_s;
+        r.update.solver_iterations += routed.solver_iterations;
+        r.update.note += "; " + routed.note;
+        if (!routed.plan_usable || routed.plan.empty()) continue;
+        const PlanVerdict verdict = check.check(routed.plan, s.t, s.t + sup.decision_period_s);
+        r.update.plan = std::move(routed.plan);
+        r.update.replanned = true;
+        r.status = ends_at_goal ? StepStatus::kRepaired : StepStatus::kExploring;
+        r.executed_plan_risk = verdict.max_risk_execution;
+        executing = r.update.plan;
+        hold_count = 0;
+        retreated_m = 0.0;
+        return;
+      }
     }
     if (hold_count < sup.hold_decisions &&
         (previous != StepStatus::kRetreating)) {
@@ -370,7 +501,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       break;
     }
     const StepStatus previous = result.steps.back().status;
-    const bool following = previous == StepStatus::kAccepted || previous == StepStatus::kRepaired;
+    const bool following = followsPlan(previous);
     if (following && now.t >= executing.back().t - 1e-9) {
       // The plan is finished short of the goal (position, heading or speed): a final approach.
       StepRecord r = makeRecord(step, now, PlanUpdate{}, 0.0);
@@ -380,8 +511,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       // advance); anything else is decided and runs from the next iteration.
       if (result.steps.back().status != StepStatus::kHolding) continue;
     }
-    const bool follow_now = result.steps.back().status == StepStatus::kAccepted ||
-                            result.steps.back().status == StepStatus::kRepaired;
+    const bool follow_now = followsPlan(result.steps.back().status);
     const double planner_end = follow_now ? planner.nextMoveEndTime(now) : 0.0;
     double t_end = follow_now ? std::min(planner_end, executing.back().t)
                               : now.t + sup.decision_period_s;
@@ -403,7 +533,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     const double tracking_error =
         (position(reached) - sampleReference(tracked, reached.t).q.head<2>()).norm();
     const StepStatus before = result.steps.back().status;
-    const bool moved_on_plan = before == StepStatus::kAccepted || before == StepStatus::kRepaired;
+    const bool moved_on_plan = followsPlan(before);
     PlanUpdate proposal;
     if (moved_on_plan && std::abs(reached.t - planner_end) < 1e-6) {
       proposal = planner.update(reached);
@@ -450,6 +580,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       case StepStatus::kStopped: ++m.stopped; break;
       case StepStatus::kHolding: ++m.holding; break;
       case StepStatus::kRetreating: ++m.retreating; break;
+      case StepStatus::kExploring: ++m.exploring; break;
       default: break;
     }
   }

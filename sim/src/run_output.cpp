@@ -146,6 +146,7 @@ std::string metricsToJson(const EpisodeMetrics& m, int indent) {
   j["stopped_steps"] = m.stopped;
   j["holding_steps"] = m.holding;
   j["retreating_steps"] = m.retreating;
+  j["exploring_steps"] = m.exploring;
   j["max_executed_plan_risk"] = m.max_executed_plan_risk;
   j["triggers"] = m.triggers;
   j["max_tracking_error_m"] = m.max_tracking_error_m;

@@ -86,7 +86,7 @@ std::string progressLine(const StepRecord& r, const Scenario& s, int planned_ste
   }
   std::string line = buffer;
   if (!r.update.note.empty()) line += " (" + r.update.note + ")";
-  if (r.status == StepStatus::kAccepted || r.status == StepStatus::kRepaired) {
+  if (followsPlan(r.status)) {
     char risk[64];
     std::snprintf(risk, sizeof(risk), "  executed-span risk %.2f", r.executed_plan_risk);
     line += risk;

@@ -66,6 +66,13 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   // first), the straight line to the goal, and the line bent by each of repair_offsets_m; the
   // first whose solution is usable and that accept passes is adopted.
   PlanUpdate repair(const RobotState& state, const PlanAcceptor& accept) override;
+  // Initial trajectory along the route at speed_mps (≤ 0: the nominal speed;
+  // initialTrajectoryFromPath; the
+  // car's end heading is the route's last tangent unless it ends at the goal), optimised with
+  // state held, adopted when usable and accepted.
+  PlanUpdate followRoute(const RobotState& state, const std::vector<Eigen::Vector2d>& route,
+                         bool ends_at_goal, double speed_mps,
+                                                const PlanAcceptor& accept) override;
   double nextMoveEndTime(const RobotState& state) const override;
 
   const Trajectory& trajectory() const { return plan_; }  // the plan being followed
@@ -91,6 +98,14 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   std::vector<Eigen::VectorXd> remainingWaypoints() const;
   // Makes a usable restart solution the plan: times restart at state.t, k = 0.
   void adopt(const RobotState& state, OptimizationResult result);
+  // Optimises each initial trajectory in turn (state held) and adopts the first usable one
+  // that accept passes; the plan is unchanged when none does.
+  PlanUpdate firstAccepted(const RobotState& state, const std::vector<Trajectory>& initial,
+                           const PlanAcceptor& accept, const std::string& accepted_note,
+                           const std::string& failed_note);
+  // Initial trajectory along a path at the nominal speed from state to end_q (see above).
+  Trajectory alongPath(const RobotState& state, const GlobalPath& path,
+                       const Eigen::VectorXd& end_q, double speed_mps = 0.0) const;
   double nominalSpeed() const;
   // Initial trajectories from the global search on the current belief (empty without one).
   std::vector<Trajectory> globalInitialisations(const RobotState& state) const;

@@ -69,6 +69,16 @@ class OnlinePlanner {
   // passes accept. Returns the first accepted plan (and adopts it: later update() calls
   // continue from it), or an update with plan_usable = false and the reason in note.
   virtual PlanUpdate repair(const RobotState& state, const PlanAcceptor& accept) = 0;
+  // A fresh plan from state along a planar route (route.front() at the robot, then via
+  // points), ending at rest at the goal when ends_at_goal, else at route.back() — the
+  // supervisor's route on the belief, or a short exploration move toward the edge of the
+  // belief's safe set (docs/math.md#exploring-the-safe-set) — at speed_mps (≤ 0: the planner's
+  // nominal speed). Adopted only if accept passes.
+  // The default cannot follow a route: plan_usable = false, with the reason in note.
+  virtual PlanUpdate followRoute(const RobotState& state,
+                                 const std::vector<Eigen::Vector2d>& route, bool ends_at_goal,
+                                 double speed_mps,
+                                 const PlanAcceptor& accept);
 
   // Absolute time at which the next move ends (iGPMP2: the next support state's time).
   virtual double nextMoveEndTime(const RobotState& state) const = 0;

@@ -19,6 +19,10 @@ struct ReplayCommandOptions {
   bool quiet = false;               // no progress lines
   bool plots = true;                // run the plotting script
   std::optional<bool> risk_enabled; // override the scenario's risk.enabled
+  // Replay one episode of a campaign: scenario_path is then a campaign file, and the episode's
+  // scenario is drawn and given the named variant's overrides exactly as the campaign runs it.
+  std::optional<int> campaign_episode;
+  std::string campaign_variant;     // required with campaign_episode
   std::string plot_script;          // apps/plot_run.py
   std::string python = "/usr/bin/python3";
 };

@@ -35,7 +35,19 @@ struct SupervisorSettings {
   double retreat_step_m = 0.4;
   double retreat_speed_mps = 0.3;
   double max_retreat_m = 4.0;
-  double feasibility_resolution_m = 0.25;  // grid of the "no path under α" search
+  double feasibility_resolution_m = 0.25;  // grid of the belief's route search
+  // Exploring the belief's safe set (docs/math.md#exploring-the-safe-set): when no path under
+  // α exists by the belief, move at most explore_step_m along the cheapest route to the goal
+  // that prices each metre with r_β > α at explore_penalty metres, stopping explore_back_off_m
+  // short of the first such point; the frontier counts as explored (the infeasible verdict)
+  // when that leaves less than explore_min_m to move.
+  double explore_step_m = 1.5;
+  double explore_min_m = 0.25;
+  double explore_back_off_m = 0.3;
+  double explore_penalty = 30.0;
+  // Exploring moves this fast (m/s): the robot senses every few cm and can stop within
+  // v²/2a of where the belief last said safe, so a belief that is wrong is found out early.
+  double explore_speed_mps = 0.2;
 };
 
 struct EpisodeSettings {
@@ -72,10 +84,14 @@ enum class StepStatus {
   kStopped,     // nothing passed: braking to rest along the last plan
   kHolding,     // at rest, sensing and asking for repairs
   kRetreating,  // backing along the executed path
+  kExploring,   // no path under α by the belief: a short move toward its safe set's frontier
   kInfeasible,  // the mission ends: no path under α by the belief
   kGoal,        // the goal is reached
 };
 const char* toString(StepStatus status);
+// Whether the robot tracks a planner's plan after a step with this status (accepted,
+// repaired, exploring) rather than the supervisor's braking, hold or retreat reference.
+bool followsPlan(StepStatus status);
 
 struct StepRecord {
   int step = 0;
@@ -114,6 +130,7 @@ struct EpisodeMetrics {
   int stopped = 0;
   int holding = 0;
   int retreating = 0;
+  int exploring = 0;
   bool infeasible = false;             // the mission ended with the infeasible verdict
   std::string verdict;                 // "goal", "time_limit", "infeasible", "step_limit"
   std::string verdict_reason;
@@ -145,12 +162,22 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
                          const RiskCost& risk_for_metrics, double alpha, OnlinePlanner& planner,
                          const PlanCheck& check, const EpisodeProgress& progress = {});
 
-// Whether the belief admits a path from start to goal through cells whose centre is at least
-// clearance_m from obstacles and the world's edge and has r_β ≤ α (globalSearch at
-// resolution_m). False only when the search proves the goal unreachable or blocked.
-bool beliefAdmitsPath(const World& world, const RiskCost& risk, double alpha, double clearance_m,
-                      const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
-                      double resolution_m);
+// The supervisor's route on the belief from start to goal (globalSearch at resolution_m over
+// cells whose centre is at least clearance_m from obstacles and the world's edge).
+struct BeliefRoute {
+  enum class Kind {
+    kToGoal,      // a path with r_β ≤ α at every cell: waypoints end at the goal
+    kExplore,     // none: waypoints end explore_back_off_m short of where r_β first exceeds α
+    kNoProgress,  // none, and exploring would move less than explore_min_m (or no route at all)
+    kUnknown,     // the search proved nothing (blocked start, budget): hold and retry
+  };
+  Kind kind = Kind::kUnknown;
+  std::vector<Eigen::Vector2d> waypoints;
+  std::string reason;  // for kNoProgress and kUnknown
+};
+BeliefRoute beliefRoute(const World& world, const RiskCost& risk, double alpha,
+                        double clearance_m, const Eigen::Vector2d& start,
+                        const Eigen::Vector2d& goal, const SupervisorSettings& settings);
 
 // The fraction-quantile (0.5 = median) of values, interpolating linearly between order
 // statistics at rank (n − 1)·fraction; if_empty when there are no values.
