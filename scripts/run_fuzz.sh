@@ -1,13 +1,18 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets built in BUILD_DIR (cmake -DRISKPLAN_FUZZ=ON, see
-# docs/robustness.md) for SECONDS each, seeded with the shipped files and the bad-input
-# corpus. Any crash, sanitizer report, leak, timeout or out-of-memory fails (exit 1); the
-# reproducer is left in BUILD_DIR/fuzz-findings/.
-# usage: scripts/run_fuzz.sh [BUILD_DIR=build-fuzz] [SECONDS=60]
+# docs/robustness.md) for SECONDS each, or for N inputs each from a fixed random seed
+# (runs=N: the same inputs on every machine, so CI passes or fails the same way), seeded with
+# the shipped files and the bad-input corpus. Any crash, sanitizer report, leak, timeout or
+# out-of-memory fails (exit 1); the reproducer is left in BUILD_DIR/fuzz-findings/.
+# usage: scripts/run_fuzz.sh [BUILD_DIR=build-fuzz] [SECONDS=60 | runs=N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build-fuzz}"
-seconds="${2:-60}"
+budget="${2:-60}"
+case "$budget" in
+  runs=*) limit=(-runs="${budget#runs=}" -seed=1 -max_total_time=900); what="${budget#runs=} inputs" ;;
+  *) limit=(-max_total_time="$budget"); what="$budget s" ;;
+esac
 seeds="$build/fuzz-seeds"
 findings="$build/fuzz-findings"
 mkdir -p "$seeds/map" "$findings"
@@ -29,8 +34,8 @@ run() {  # target, seed directories...
   local target=$1; shift
   local corpus="$build/fuzz-corpus/$target"
   mkdir -p "$corpus"
-  echo "run_fuzz: $target for ${seconds} s"
-  if ! "$build/fuzz/$target" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=20 \
+  echo "run_fuzz: $target for $what"
+  if ! "$build/fuzz/$target" "${limit[@]}" -rss_limit_mb=2048 -timeout=20 \
       -print_final_stats=1 -artifact_prefix="$findings/$target-" "$corpus" "$@" \
       > "$build/fuzz-$target.log" 2>&1; then
     echo "run_fuzz: $target FOUND A PROBLEM; log $build/fuzz-$target.log, inputs in $findings/"

@@ -12,6 +12,7 @@
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/gp/risk_cost.h"
 #include "riskplan/optim/plan_check.h"
+#include "riskplan/sim/campaign.h"
 #include "riskplan/sim/episode.h"
 #include "riskplan/core/scenario.h"
 #include "riskplan/sim/scenario_runner.h"
@@ -215,8 +216,36 @@ TEST(Supervisor, ARobotInsideARingOfUncertaintyExploresOutAndReachesTheGoal) {
   EXPECT_LE(r.metrics.max_true_hazard, s.risk.cost.alpha);
 }
 
-// Over every shipped scenario: the executed part of every followed plan had r_β ≤ α by the
-// belief at the time it was accepted.
+// Independently of the plan check's own record: for every step after which the robot followed
+// a plan, the GP is rebuilt from the readings taken up to that step, and every executed state
+// until the next step must have r_β ≤ max(α, r_β where the robot stood) by that belief (a small
+// allowance for tracking off the checked plan).
+void expectExecutedUnderAlphaByTheBeliefOfItsStep(const Scenario& s, const EpisodeResult& r,
+                                                  const std::string& name) {
+  ASSERT_EQ(s.gp.fit_period, 0) << name << ": the rebuilt belief needs fixed hyperparameters";
+  const double alpha = s.risk.cost.alpha;
+  const double allowance = 0.01 * alpha;
+  std::size_t next_state = 0;
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    const StepRecord& step = r.steps[k];
+    const double t_end = k + 1 < r.steps.size() ? r.steps[k + 1].state.t : r.executed.back().t;
+    while (next_state < r.executed.size() && r.executed[next_state].t < step.state.t - 1e-9) {
+      ++next_state;
+    }
+    if (!followsPlan(step.status)) continue;
+    auto gp = std::make_shared<GaussianProcess>(s.gp.hyperparameters);
+    for (std::size_t i = 0; i < step.num_samples; ++i) gp->addSample(r.samples[i].position, r.samples[i].value);
+    const RiskCost belief(gp, s.risk.cost);
+    const double bound = std::max(alpha, belief.risk(step.state.q.head<2>())) + allowance;
+    for (std::size_t i = next_state; i < r.executed.size() && r.executed[i].t <= t_end + 1e-9; ++i) {
+      const Eigen::Vector2d p = r.executed[i].q.head<2>();
+      ASSERT_LE(belief.risk(p), bound) << name << " step " << step.step << " at t = " << r.executed[i].t;
+    }
+  }
+}
+
+// Over every shipped scenario and an episode of a point and of a car campaign: the robot
+// never drove where the belief of the moment said r_β > α.
 TEST(Supervisor, EveryFollowedPlanWasUnderAlphaByTheBeliefWhenAccepted) {
   for (const char* name : {"experiment2_car", "source_on_line", "corridor", "experiment1_bitstar"}) {
     const Scenario s = loadShipped(name);
@@ -224,6 +253,16 @@ TEST(Supervisor, EveryFollowedPlanWasUnderAlphaByTheBeliefWhenAccepted) {
     for (const StepRecord& step : r.steps) {
       if (!followsPlan(step.status)) continue;
       EXPECT_LE(step.executed_plan_risk, s.risk.cost.alpha + 1e-9) << name << " step " << step.step;
+    }
+    expectExecutedUnderAlphaByTheBeliefOfItsStep(s, r, name);
+  }
+  for (const char* campaign : {"point_small", "car_small"}) {
+    const CampaignConfig config =
+        loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/" + campaign + ".yaml");
+    for (const int episode : {1}) {
+      const Scenario s = variantScenario(config, episodeScenario(config, episode), 0);
+      expectExecutedUnderAlphaByTheBeliefOfItsStep(
+          s, runScenario(s), std::string(campaign) + " episode " + std::to_string(episode));
     }
   }
 }

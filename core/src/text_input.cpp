@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -114,77 +115,135 @@ std::string readConfigText(const std::string& path, const std::string& what,
   return text;
 }
 
+namespace {
+
+// Whether a line's content (comment removed, right-trimmed) ends with a block scalar header:
+// '|' or '>' after a blank, ':' or '-' (or alone), then at most a chomping and an indent
+// indicator in either order ("|", ">-", "|2+").
+bool opensBlockScalar(const std::string& content) {
+  std::size_t end = content.size();
+  int indicators = 0;
+  while (end > 0 && indicators < 2 &&
+         (content[end - 1] == '+' || content[end - 1] == '-' ||
+          std::isdigit(static_cast<unsigned char>(content[end - 1])))) {
+    --end;
+    ++indicators;
+  }
+  if (end == 0 || (content[end - 1] != '|' && content[end - 1] != '>')) return false;
+  return end == 1 || std::strchr(" \t:-", content[end - 2]) != nullptr;
+}
+
+}  // namespace
+
 void checkYamlShape(const std::string& path, const std::string& text) {
   auto fail = [&](int line, int column, const std::string& message) {
     throw ScenarioError({path, line, column}, "", message);
   };
-  int line = 1, column = 1, depth = 0;
-  bool line_start = true;  // only spaces and tabs so far on this line
-  char quote = 0;          // the open quote character, 0 outside quotes
-  bool comment = false;
-  bool seen_content = false;  // anything but blanks, comments and "---" so far
-  char previous = '\n';
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (c == '\n') {
-      ++line;
-      column = 1;
-      line_start = true;
-      comment = false;
-      previous = c;
-      continue;
-    }
-    if (line_start && c == '\t' && quote == 0) {
-      // Only when the line holds something: a tab on a blank line is harmless.
-      std::size_t k = i;
-      while (k < text.size() && (text[k] == ' ' || text[k] == '\t')) ++k;
-      if (k < text.size() && text[k] != '\n' && text[k] != '\r' && text[k] != '#') {
-        fail(line, column,
-             "YAML syntax error: a tab character in the indentation; YAML indents with spaces "
-             "only");
+  int depth = 0;               // open flow collections ([ and {)
+  char quote = 0;              // the open quote character, 0 outside quotes
+  int block_indent = -1;       // ≥ 0: inside a block scalar opened on a line of this indent
+  bool closed_flow = false;    // the last non-blank character closed a top-level [ ] or { }
+  int line_number = 0;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(begin, end - begin);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    begin = end + 1;
+    ++line_number;
+    std::size_t indent = 0;
+    while (indent < line.size() && (line[indent] == ' ' || line[indent] == '\t')) ++indent;
+    const bool blank = indent == line.size() || line[indent] == '#';
+    // Block scalar text (after "key: |" or "key: >") is literal: blank lines and lines indented
+    // deeper than the header's belong to it, and none of the checks below apply.
+    if (block_indent >= 0 && quote == 0) {
+      std::size_t spaces = 0;
+      while (spaces < line.size() && line[spaces] == ' ') ++spaces;
+      if (spaces == line.size() || static_cast<int>(spaces) > block_indent) {
+        if (end == text.size()) break;
+        continue;
       }
+      block_indent = -1;
     }
-    // A ',' opening a line at depth 0 is never valid YAML (',' cannot start a plain scalar),
-    // and yaml-cpp 0.7 loops forever, allocating, on one that opens a document (found by
-    // fuzz_scenario).
-    // Indented, it can be block scalar text, unless nothing but comments came before.
-    if (c == ',' && line_start && depth == 0 && quote == 0 && !comment &&
-        (column == 1 || !seen_content)) {
-      fail(line, column, "YAML syntax error: a line starts with ',' outside a [ ] or { } list");
+    if (quote == 0 && indent > 0 && !blank &&
+        line.find('\t') < indent) {
+      fail(line_number, static_cast<int>(line.find('\t')) + 1,
+           "YAML syntax error: a tab character in the indentation; YAML indents with spaces "
+           "only");
     }
-    if (line_start && column == 1 && quote == 0 && text.compare(i, 3, "---") == 0) {
-      i += 2;  // a document marker is not content
-      column += 3;
-      previous = ' ';  // what follows the marker is read as the start of a line
-      continue;
+    // A ',' cannot start a plain scalar, so a line that starts with one outside a [ ] or { }
+    // list is never valid YAML; yaml-cpp 0.7 loops forever, allocating, on several such inputs
+    // ("- e[\n,", " -\n ,", found by fuzz_scenario and fuzz_campaign).
+    if (quote == 0 && depth == 0 && indent < line.size() && line[indent] == ',') {
+      fail(line_number, static_cast<int>(indent) + 1,
+           "YAML syntax error: a line starts with ',' outside a [ ] or { } list");
     }
-    if (c != ' ' && c != '\t' && c != '\r' && c != '#' && !comment && quote == 0) {
-      seen_content = true;
+    if (quote == 0 && line.compare(0, 3, "---") == 0 &&
+        (line.size() == 3 || line[3] == ' ' || line[3] == '\t')) {
+      line.replace(0, 3, "   ");  // a document marker is not content
     }
-    if (c != ' ' && c != '\t') line_start = false;
-    if (!comment) {
+    std::string content;  // the line outside comments, for the block scalar header test
+    char previous = '\n';
+    int column = 1;
+    // Where a node can start: after the indentation, "- ", ": ", and inside [ ] or { } after
+    // '[', '{' and ','. Only there does '[' or '{' open a flow collection and a quote open a
+    // quoted scalar; elsewhere they are part of a plain scalar ("e[", "it's").
+    bool node_start = quote == 0;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      const char next = i + 1 < line.size() ? line[i + 1] : ' ';
+      const bool next_blank = next == ' ' || next == '\t';
       if (quote != 0) {
         if (quote == '"' && c == '\\') {
-          ++i;  // skip the escaped character (a newline escape is rare enough to ignore)
+          ++i;  // skip the escaped character
           ++column;
         } else if (c == quote) {
           quote = 0;
         }
-      } else if (c == '#' && (previous == ' ' || previous == '\t' || previous == '\n')) {
-        comment = true;
-      } else if ((c == '\'' || c == '"') && std::strchr(" \t\n[{,:-", previous) != nullptr) {
+      } else if (c == '#' && std::strchr(" \t\n", previous) != nullptr) {
+        break;  // the rest of the line is a comment
+      } else if (c == ' ' || c == '\t') {
+        // blanks keep the position's kind
+      } else if ((c == '\'' || c == '"') && node_start) {
         quote = c;
-      } else if (c == '[' || c == '{') {
+        node_start = false;
+      } else if ((c == '[' || c == '{') && node_start) {
         if (++depth > kMaxYamlNesting) {
-          fail(line, column,
+          fail(line_number, column,
                "YAML nesting deeper than " + std::to_string(kMaxYamlNesting) + " levels");
         }
       } else if ((c == ']' || c == '}') && depth > 0) {
         --depth;
+        node_start = false;
+        closed_flow = depth == 0;
+        content += c;
+        previous = c;
+        ++column;
+        continue;
+      } else if (c == ',' && depth == 0 && closed_flow) {
+        // "[1]," or "{}," as a document: yaml-cpp 0.7 loops forever (found by fuzz_scenario).
+        fail(line_number, column,
+             "YAML syntax error: ',' after a closed [ ] or { } list, outside any list");
+      } else if (c == ',' && depth > 0) {
+        node_start = true;
+      } else if (c == ':' && (next_blank || depth > 0)) {
+        node_start = true;
+      } else if ((c == '-' || c == '?') && node_start && next_blank) {
+        // a sequence entry or a complex key: a node follows
+      } else {
+        node_start = false;
       }
+      if (c != ' ' && c != '\t') closed_flow = false;
+      content += c;
+      previous = c;
+      if ((static_cast<unsigned char>(c) & 0xC0) != 0x80) ++column;
     }
-    previous = c;
-    if ((static_cast<unsigned char>(c) & 0xC0) != 0x80) ++column;
+    while (!content.empty() && (content.back() == ' ' || content.back() == '\t')) content.pop_back();
+    if (quote == 0 && depth == 0 && opensBlockScalar(content)) {
+      block_indent = static_cast<int>(indent);
+    }
+    if (end == text.size()) break;
   }
 }
 

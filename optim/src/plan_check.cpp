@@ -10,6 +10,12 @@
 #include "riskplan/optim/trajectory_optimizer.h"  // kSlipMinSpeedMps
 
 namespace riskplan {
+
+namespace {
+// The last reading anchors a second forecast when it is at most this far from the robot.
+constexpr double kReadingForecastRangeM = 0.5;
+}  // namespace
+
 namespace {
 
 void requirePositive(double value, const char* name) {
@@ -172,10 +178,22 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
   verdict.max_risk = risk_here;
   verdict.max_risk_execution = risk_here;
   verdict.max_risk_point = position(plan.front());
+  // The same forecast from the last reading x_s, when it is near: inside the data the mean's
+  // slope follows the field, while beyond it (at x₀) the posterior already bends back.
+  const std::vector<Eigen::Vector2d>& readings = risk_->gp().positions();
+  const bool from_reading = settings_.extrapolate_slope && !readings.empty() &&
+                            (readings.back() - x0).norm() <= kReadingForecastRangeM;
+  const Eigen::Vector2d xs = from_reading ? readings.back() : x0;
+  const GpPrediction at_reading = from_reading ? risk_->gp().predict(xs, true) : here;
+  const double risk_reading = risk_->metric().value(at_reading.mean, at_reading.stddev);
   auto test = [&](const Eigen::Vector2d& p, double t) -> bool {
     double r = risk_->risk(p);
     if (in_execution && settings_.extrapolate_slope) {
-      r = std::max(r, risk_here + std::max(0.0, here.d_mean.dot(p - x0)));
+      // r̂ = r_β(x₀) + max(0, ∇μ·u)(|p − x₀| + lag), u = (p − x₀)/|p − x₀| (math.md#plan-check).
+      const double distance = (p - x0).norm();
+      const double uphill = distance > 0.0 ? std::max(0.0, here.d_mean.dot(p - x0)) / distance : 0.0;
+      r = std::max(r, risk_here + uphill * (distance + settings_.forecast_lag_m));
+      if (from_reading) r = std::max(r, risk_reading + std::max(0.0, at_reading.d_mean.dot(p - xs)));
     }
     if (r > verdict.max_risk) {
       verdict.max_risk = r;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "riskplan/core/collision_checker.h"
+#include "riskplan/core/format.h"
 #include "riskplan/optim/global_search.h"
 
 namespace riskplan {
@@ -127,30 +128,44 @@ BeliefRoute beliefRoute(const World& world, const RiskCost& risk, double alpha,
     route.reason = "the robot stands where r_beta > alpha";
     return route;
   }
-  const GlobalSearchResult safe = globalSearch(world, {}, start, goal, search, unsafe);
-  if (safe.ok()) {
-    route.kind = BeliefRoute::Kind::kToGoal;
-    route.waypoints = safe.paths.front().waypoints;
-    return route;
-  }
-  // Only a search that ran out of space proves "no path under α"; anything else proves nothing.
-  if (safe.status != GlobalSearchStatus::kUnreachable &&
-      safe.status != GlobalSearchStatus::kGoalBlocked) {
-    route.reason = safe.message;
-    return route;
-  }
-  // No path under α: explore (docs/math.md#exploring-the-safe-set). Exploring keeps a margin
-  // δ = min(c_β σ_n, (α − r_prior)/2) below α; a point is known danger when even a reading
-  // there, leaving σ ≈ σ_n, would not bring r_β under α − δ at today's mean — sampling cannot
-  // open it. The cheapest route that avoids known danger and prices each metre of
-  // r_β > α − δ at 1 + penalty is walked from the robot to its first such point.
+  // The margin δ = min(c_β σ_n, (α − r_prior)/2) below α (docs/math.md#exploring-the-safe-set):
+  // routes keep it so that the plan made along them has room to pass the plan check.
   const GaussianProcess& gp = risk.gp();
   const double noise_sd = std::sqrt(gp.hyperparameters().noise_variance);
   const double prior = risk.metric().value(0.0, std::sqrt(gp.hyperparameters().signal_variance));
-  const double bound = alpha - std::clamp(std::min(risk.metric().coefficient() * noise_sd,
-                                                   0.5 * (alpha - prior)),
-                                          0.0, std::numeric_limits<double>::max());
-  const auto uncertain = [&risk, bound](const Eigen::Vector2d& x) { return risk.risk(x) > bound; };
+  const double bound =
+      alpha - std::max(0.0, std::min(risk.metric().coefficient() * noise_sd, 0.5 * (alpha - prior)));
+  const auto above_bound = [&risk, bound](const Eigen::Vector2d& x) { return risk.risk(x) > bound; };
+  const auto pathLength = [](const std::vector<Eigen::Vector2d>& path) {
+    double length = 0.0;
+    for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+    return length;
+  };
+  // 1. A route to the goal with r_β ≤ α − δ, else with r_β ≤ α.
+  const bool start_above_bound = above_bound(start);
+  for (const bool with_margin : {true, false}) {
+    if (with_margin && start_above_bound) continue;  // the robot's own cell would block it
+    const GlobalSearchResult safe = globalSearch(
+        world, {}, start, goal, search,
+        with_margin ? PlanarPredicate(above_bound) : PlanarPredicate(unsafe));
+    if (safe.ok()) {
+      route.kind = BeliefRoute::Kind::kToGoal;
+      route.waypoints = safe.paths.front().waypoints;
+      route.length_m = pathLength(route.waypoints);
+      return route;
+    }
+    // Only a search that ran out of space proves "no path"; anything else proves nothing.
+    if (safe.status != GlobalSearchStatus::kUnreachable &&
+        safe.status != GlobalSearchStatus::kGoalBlocked) {
+      route.reason = safe.message;
+      return route;
+    }
+  }
+  // 2. No path under α: explore. A point is known danger when even a reading there, leaving
+  // σ ≈ σ_n, would not bring r_β under α − δ at today's mean — sampling cannot open it. The
+  // cheapest route that avoids known danger and prices each metre of r_β > α − δ at
+  // 1 + penalty is walked from the robot to its first such point.
+  const auto& uncertain = above_bound;
   // Exploring is for a ring of uncertainty about moderate readings, never for creeping up a
   // source's flank: where the mean exceeds α/2 the posterior lags a steep truth by more than
   // the margin (math.md), so such points count as known danger too — except the robot's own
@@ -205,6 +220,7 @@ BeliefRoute beliefRoute(const World& world, const RiskCost& risk, double alpha,
   }
   route.kind = BeliefRoute::Kind::kExplore;
   route.waypoints = polylinePrefix(path, move);
+  route.length_m = pathLength(path);
   return route;
 }
 
@@ -357,6 +373,11 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
   double retreated_m = 0.0;
   std::size_t retreat_from = 0;  // executed index the retreat continues from
   bool finished = false;
+  // Progress of the fallbacks: the shortest belief route to the goal seen at a fallback
+  // decision, when it was last shortened, and since when the robot follows plans unbroken.
+  double best_route_m = std::numeric_limits<double>::infinity();
+  double best_route_t = start.t;
+  double following_since = start.t;
 
   auto acceptor = [&](const RobotState& s) {
     return [&check, s, &sup](const std::vector<ReferenceSample>& plan) {
@@ -372,6 +393,12 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
           check.check(r.update.plan, s.t, std::min(planner.nextMoveEndTime(s), r.update.plan.back().t));
       if (verdict.accepted) {
         r.status = StepStatus::kAccepted;
+        // A long unbroken run of accepted plans is progress the fallbacks need not prove.
+        if (previous != StepStatus::kAccepted) following_since = s.t;
+        if (s.t - following_since >= sup.progress_reset_s) {
+          best_route_m = std::numeric_limits<double>::infinity();
+          best_route_t = s.t;
+        }
         r.executed_plan_risk = verdict.max_risk_execution;
         executing = r.update.plan;
         return;
@@ -420,21 +447,33 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       return;
     }
     if (route.kind != BeliefRoute::Kind::kUnknown) {
-      const bool to_goal = route.kind == BeliefRoute::Kind::kToGoal;
-      std::vector<std::pair<std::vector<Eigen::Vector2d>, bool>> tries{{route.waypoints, to_goal}};
-      // A route to the goal the planner cannot follow whole is still safe to start along.
-      if (to_goal) tries.push_back({polylinePrefix(route.waypoints, sup.explore_step_m), false});
-      for (const auto& [waypoints, ends_at_goal] : tries) {
-        PlanUpdate routed = planner.followRoute(
-            s, waypoints, ends_at_goal, ends_at_goal ? 0.0 : sup.explore_speed_mps, acceptor(s));
-        r.update.planning_time_s += routed.planning_time_s;
-        r.update.solver_iterations += routed.solver_iterations;
-        r.update.note += "; " + routed.note;
-        if (!routed.plan_usable || routed.plan.empty()) continue;
+      if (route.length_m < best_route_m - sup.explore_min_m) {
+        best_route_m = route.length_m;
+        best_route_t = s.t;
+      } else if (s.t - best_route_t > sup.stall_time_s) {
+        r.status = StepStatus::kInfeasible;
+        result.metrics.verdict_reason =
+            "no safe progress: for " + formatNumber(sup.stall_time_s) +
+            " s the belief's route to the goal did not get shorter by " +
+            formatNumber(sup.explore_min_m) + " m";
+        finished = true;
+        return;
+      }
+    }
+    // No path under α by the belief: a slow move toward its safe set's frontier. (With a path,
+    // the robot holds and retreats for the planner's repairs: following the grid route at
+    // speed rode the α contour in the measured campaigns.)
+    if (route.kind == BeliefRoute::Kind::kExplore) {
+      PlanUpdate routed =
+          planner.followRoute(s, route.waypoints, false, sup.explore_speed_mps, acceptor(s));
+      r.update.planning_time_s += routed.planning_time_s;
+      r.update.solver_iterations += routed.solver_iterations;
+      r.update.note += "; " + routed.note;
+      if (routed.plan_usable && !routed.plan.empty()) {
         const PlanVerdict verdict = check.check(routed.plan, s.t, s.t + sup.decision_period_s);
         r.update.plan = std::move(routed.plan);
         r.update.replanned = true;
-        r.status = ends_at_goal ? StepStatus::kRepaired : StepStatus::kExploring;
+        r.status = StepStatus::kExploring;
         r.executed_plan_risk = verdict.max_risk_execution;
         executing = r.update.plan;
         hold_count = 0;

@@ -51,6 +51,9 @@ struct PlanCheckSettings {
   double max_slip_rad = 0.35;           // car: heading against the direction of travel
   double brake_deceleration_mps2 = 1.0; // a_brake, for the stopping distance
   bool extrapolate_slope = true;        // the first-order forecast on the execution span
+  // The forecast's lag: the mean at the robot extrapolates from a reading up to this far behind
+  // (the sensor's spacing), so uphill the forecast adds the slope over this distance too.
+  double forecast_lag_m = 0.0;
 };
 
 enum class PlanTest { kNone, kMalformed, kCollision, kKinematics, kRiskExecution, kRiskRemaining };

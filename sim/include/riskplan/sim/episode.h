@@ -48,6 +48,11 @@ struct SupervisorSettings {
   // Exploring moves this fast (m/s): the robot senses every few cm and can stop within
   // v²/2a of where the belief last said safe, so a belief that is wrong is found out early.
   double explore_speed_mps = 0.2;
+  // The mission also ends infeasible when, over stall_time_s of fallbacks, the belief's route
+  // to the goal never got shorter by explore_min_m (no safe progress); progress_reset_s of
+  // unbroken accepted plans starts the count afresh.
+  double stall_time_s = 10.0;
+  double progress_reset_s = 2.0;
 };
 
 struct EpisodeSettings {
@@ -173,7 +178,8 @@ struct BeliefRoute {
   };
   Kind kind = Kind::kUnknown;
   std::vector<Eigen::Vector2d> waypoints;
-  std::string reason;  // for kNoProgress and kUnknown
+  double length_m = 0.0;  // of the whole route to the goal (kToGoal, kExplore)
+  std::string reason;     // for kNoProgress and kUnknown
 };
 BeliefRoute beliefRoute(const World& world, const RiskCost& risk, double alpha,
                         double clearance_m, const Eigen::Vector2d& start,

@@ -1,0 +1,3 @@
+# expect: 3 - starts with ','
+- e[
+,

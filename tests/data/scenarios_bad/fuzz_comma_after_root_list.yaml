@@ -1,0 +1,2 @@
+# expect: 2 - after a closed [ ] or { } list
+[[]],
