@@ -272,6 +272,7 @@ TEST(Supervisor, EveryFollowedPlanWasUnderAlphaByTheBeliefWhenAccepted) {
 TEST(Supervisor, CarReachesItsGoalAfterALongDetour) {
   Scenario s = loadShipped("experiment2_car");
   s.duration_s = 9.0;  // the straight line's time at 0.9 m/s; the detour is longer
+  s.mission_time_limit_s = 60.0;  // room for the detour at the nominal speed
   s.map.obstacles.circles.front().radius = 2.6;
   const EpisodeResult r = runScenario(s);
   EXPECT_TRUE(r.metrics.goal_reached) << r.metrics.verdict << " " << r.metrics.final_goal_distance_m;

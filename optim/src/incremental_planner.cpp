@@ -115,6 +115,10 @@ PlanUpdate IncrementalGpmp2Planner::start(const RobotState& state) {
   return update;
 }
 
+int IncrementalGpmp2Planner::maxIntervals() const {
+  return std::max(2, settings_.max_interval_ratio * optimizer_.settings().num_intervals);
+}
+
 double IncrementalGpmp2Planner::nominalSpeed() const {
   if (settings_.nominal_speed_mps > 0.0) return settings_.nominal_speed_mps;
   const OptimizerSettings& o = optimizer_.settings();
@@ -141,8 +145,7 @@ Trajectory IncrementalGpmp2Planner::retimed(const RobotState& state,
   const double speed = nominalSpeed();
   int intervals = speed > 0.0 ? static_cast<int>(std::ceil(length / (speed * dt)))
                               : optimizer_.settings().num_intervals;
-  const int cap = static_cast<int>(std::floor((settings_.mission_end_s - state.t) / dt + 1e-9));
-  intervals = std::max(2, std::min(intervals, cap));
+  intervals = std::max(2, std::min(intervals, maxIntervals()));
   Trajectory trajectory = polylineTrajectory(waypoints, intervals, intervals * dt);
   trajectory.setState(0, heldState(state, 0, &trajectory));
   return trajectory;
@@ -166,10 +169,7 @@ void IncrementalGpmp2Planner::extendIfLate(const RobotState& state, PlanUpdate* 
     length += (dense.q(i).head<2>() - dense.q(i - 1).head<2>()).norm();
   }
   const double time_left = remaining * plan_.dt();
-  const double end = start_time_ + plan_.totalTime();
-  if (length <= settings_.extend_ratio * speed * time_left || end >= settings_.mission_end_s - 1e-9) {
-    return;
-  }
+  if (length <= settings_.extend_ratio * speed * time_left) return;
   OptimizationResult result = optimizer_.optimize(retimed(state, remainingWaypoints()), 1);
   if (!result.report.solution_usable) return;
   const PlanReport check = checkRemainingOf(result.trajectory, 0);
@@ -268,9 +268,8 @@ Trajectory IncrementalGpmp2Planner::alongPath(const RobotState& state, const Glo
                                           : optimizer_.settings().total_time_s /
                                                 optimizer_.settings().num_intervals;
   const double speed = speed_mps > 0.0 ? speed_mps : nominalSpeed() > 0.0 ? nominalSpeed() : 0.5;
-  const int cap = static_cast<int>(std::floor((settings_.mission_end_s - state.t) / dt + 1e-9));
   int intervals = static_cast<int>(std::ceil(path.length_m / (speed * dt)));
-  intervals = std::max(2, std::min(intervals, cap));
+  intervals = std::max(2, std::min(intervals, maxIntervals()));
   Trajectory t = initialTrajectoryFromPath(path, state.q, end_q, intervals,
                                            path.length_m / (intervals * dt));
   Eigen::VectorXd x0(t.stateDim());

@@ -24,7 +24,6 @@ std::unique_ptr<OnlinePlanner> makeIgpmp2(const Scenario& s, const ScenarioSetup
   settings.optimizer.user_terms = overrides.user_terms;
   settings.nominal_speed_mps = nominalSpeed(s);
   settings.forbidden_risk = s.risk.cost.alpha;
-  settings.mission_end_s = setup.start.t + s.mission_time_limit_s.value_or(3.0 * s.duration_s);
   return std::make_unique<IncrementalGpmp2Planner>(
       setup.world, setup.robot, settings, use_risk ? setup.planning_risk : nullptr,
       toConfiguration(s.goal, setup.robot.type()));

@@ -20,10 +20,13 @@ struct IncrementalPlannerSettings {
 
   // Flexible arrival: when the remaining plan is longer than nominal_speed_mps can cover in
   // the remaining time (by more than extend_ratio), the plan is re-timed at the nominal speed
-  // over more intervals of the same Δ — never past mission_end_s (absolute). 0 = off.
+  // over more intervals of the same Δ (at most max_interval_ratio × the optimiser's
+  // num_intervals). 0 = off. A re-timed plan may end after the mission's time limit: the
+  // robot never speeds up to beat it (a plan squeezed into the time left drove a car at 3.4×
+  // its nominal speed into a flank it could not brake before); the episode ends at the limit.
   double nominal_speed_mps = 0.0;
   double extend_ratio = 1.15;
-  double mission_end_s = 1e9;
+  int max_interval_ratio = 20;
   // repair(): lateral bends (m, sin profile to the line's left; negative = right) of the
   // straight line from the robot to the goal, tried after the re-timed last plan and the line.
   std::vector<double> repair_offsets_m{1.0, -1.0, 2.5, -2.5};
@@ -92,7 +95,7 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   // Flexible arrival: re-times the plan from state when it is late (see settings).
   void extendIfLate(const RobotState& state, PlanUpdate* update);
   // A new trajectory from state through the given positions (configurations) to the goal at
-  // the nominal speed: x_0 = state, Δ kept, N' = ⌈L/(v Δ)⌉ capped by mission_end_s.
+  // the nominal speed: x_0 = state, Δ kept, N' = ⌈L/(v Δ)⌉ (capped, see max_interval_ratio).
   Trajectory retimed(const RobotState& state, std::vector<Eigen::VectorXd> waypoints) const;
   // The remaining support configurations q_{k+1..N} of the plan (for re-timing).
   std::vector<Eigen::VectorXd> remainingWaypoints() const;
@@ -107,6 +110,7 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   Trajectory alongPath(const RobotState& state, const GlobalPath& path,
                        const Eigen::VectorXd& end_q, double speed_mps = 0.0) const;
   double nominalSpeed() const;
+  int maxIntervals() const;  // of a re-timed plan
   // Initial trajectories from the global search on the current belief (empty without one).
   std::vector<Trajectory> globalInitialisations(const RobotState& state) const;
 
