@@ -38,9 +38,9 @@ struct SupervisorSettings {
   double feasibility_resolution_m = 0.25;  // grid of the belief's route search
   // Exploring the belief's safe set (docs/math.md#exploring-the-safe-set): when no path under
   // α exists by the belief, move at most explore_step_m along the cheapest route to the goal
-  // that prices each metre with r_β > α at explore_penalty metres, stopping explore_back_off_m
-  // short of the first such point; the frontier counts as explored (the infeasible verdict)
-  // when that leaves less than explore_min_m to move.
+  // around known danger that prices each metre with r_β > α − δ at 1 + explore_penalty,
+  // stopping explore_back_off_m short of the first such point; the frontier counts as
+  // explored (the infeasible verdict) when that leaves less than explore_min_m to move.
   double explore_step_m = 1.5;
   double explore_min_m = 0.25;
   double explore_back_off_m = 0.3;
@@ -171,8 +171,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
 // cells whose centre is at least clearance_m from obstacles and the world's edge).
 struct BeliefRoute {
   enum class Kind {
-    kToGoal,      // a path with r_β ≤ α at every cell: waypoints end at the goal
-    kExplore,     // none: waypoints end explore_back_off_m short of where r_β first exceeds α
+    kToGoal,      // a path with r_β ≤ α − δ (else ≤ α) at every cell: waypoints end at the goal
+    kExplore,     // none: waypoints end explore_back_off_m short of where r_β first exceeds α − δ
     kNoProgress,  // none, and exploring would move less than explore_min_m (or no route at all)
     kUnknown,     // the search proved nothing (blocked start, budget): hold and retry
   };
