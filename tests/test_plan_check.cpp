@@ -150,17 +150,23 @@ Scenario loadShipped(const std::string& name) {
   return loadScenario(std::string(RISKPLAN_SOURCE_DIR) + "/data/scenarios/" + name + ".yaml");
 }
 
+// source_on_line with start, goal and one fixed source (orbit radius 0) replaced.
+Scenario oneSourceScenario(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+                           HazardSource source) {
+  Scenario s = loadShipped("source_on_line");
+  s.start.position = start;
+  s.goal.position = goal;
+  source.orbit_radius = 0.0;
+  s.hazard_sources = {source};
+  return s;
+}
+
 // The world's edge is a wall: with the goal beyond a source near the lower edge the avoiding
 // plan stays inside the world and under α on the truth.
 TEST(Supervisor, OpenWorldAvoidingPlanStaysInsideAndUnderAlpha) {
-  Scenario s = loadShipped("source_on_line");
-  s.start.position = Eigen::Vector2d(1.0, 0.8);
-  s.goal.position = Eigen::Vector2d(9.0, 0.8);
-  s.hazard_sources.clear();
   HazardSource source;
   source.centre = Eigen::Vector2d(5.0, 0.6);
-  source.orbit_radius = 0.0;
-  s.hazard_sources.push_back(source);
+  const Scenario s = oneSourceScenario(Eigen::Vector2d(1.0, 0.8), Eigen::Vector2d(9.0, 0.8), source);
   const EpisodeResult r = runScenario(s);
   EXPECT_TRUE(r.metrics.collision_free);
   EXPECT_LE(r.metrics.max_true_hazard, s.risk.cost.alpha);
@@ -197,16 +203,11 @@ TEST(Supervisor, NoPathUnderAlphaEndsWithTheInfeasibleVerdictAndStaysSafe) {
 // r_β > α around it by the belief. It explores out of the ring — away from the source, where
 // the truth falls — and reaches the goal with the true hazard under α.
 TEST(Supervisor, ARobotInsideARingOfUncertaintyExploresOutAndReachesTheGoal) {
-  Scenario s = loadShipped("source_on_line");
-  s.start.position = Eigen::Vector2d(1.0, 1.0);
-  s.goal.position = Eigen::Vector2d(9.0, 1.0);
-  s.hazard_sources.clear();
   HazardSource source;
   source.gain = 60.0;
   source.width_x = source.width_y = 1.2;
-  source.orbit_radius = 0.0;
   source.centre = Eigen::Vector2d(1.0, 1.0 + 1.2 * std::sqrt(std::log(60.0 / 13.0)));  // g = 13
-  s.hazard_sources.push_back(source);
+  const Scenario s = oneSourceScenario(Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(9.0, 1.0), source);
   const EpisodeResult r = runScenario(s);
   EXPECT_TRUE(r.metrics.goal_reached) << r.metrics.verdict << ": " << r.metrics.verdict_reason;
   EXPECT_TRUE(std::any_of(r.steps.begin(), r.steps.end(), [](const StepRecord& step) {

@@ -12,11 +12,9 @@
 namespace riskplan {
 
 namespace {
+
 // The last reading anchors a second forecast when it is at most this far from the robot.
 constexpr double kReadingForecastRangeM = 0.5;
-}  // namespace
-
-namespace {
 
 void requirePositive(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {

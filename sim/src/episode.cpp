@@ -136,11 +136,6 @@ BeliefRoute beliefRoute(const World& world, const RiskCost& risk, double alpha,
   const double bound =
       alpha - std::max(0.0, std::min(risk.metric().coefficient() * noise_sd, 0.5 * (alpha - prior)));
   const auto above_bound = [&risk, bound](const Eigen::Vector2d& x) { return risk.risk(x) > bound; };
-  const auto pathLength = [](const std::vector<Eigen::Vector2d>& path) {
-    double length = 0.0;
-    for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
-    return length;
-  };
   // 1. A route to the goal with r_β ≤ α − δ, else with r_β ≤ α.
   const bool start_above_bound = above_bound(start);
   for (const bool with_margin : {true, false}) {
@@ -151,7 +146,7 @@ BeliefRoute beliefRoute(const World& world, const RiskCost& risk, double alpha,
     if (safe.ok()) {
       route.kind = BeliefRoute::Kind::kToGoal;
       route.waypoints = safe.paths.front().waypoints;
-      route.length_m = pathLength(route.waypoints);
+      route.length_m = safe.paths.front().length_m;
       return route;
     }
     // Only a search that ran out of space proves "no path"; anything else proves nothing.
@@ -220,7 +215,7 @@ BeliefRoute beliefRoute(const World& world, const RiskCost& risk, double alpha,
   }
   route.kind = BeliefRoute::Kind::kExplore;
   route.waypoints = polylinePrefix(path, move);
-  route.length_m = pathLength(path);
+  route.length_m = priced.paths.front().length_m;
   return route;
 }
 
@@ -385,6 +380,19 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     };
   };
 
+  // The robot follows a fresh plan (repaired or exploring) that passed the plan check at s.
+  auto follow = [&](StepRecord& r, const RobotState& s, std::vector<ReferenceSample> plan,
+                    StepStatus status) {
+    r.executed_plan_risk =
+        check.check(plan, s.t, s.t + sup.decision_period_s).max_risk_execution;
+    r.update.plan = std::move(plan);
+    r.update.replanned = true;
+    r.status = status;
+    executing = r.update.plan;
+    hold_count = 0;
+    retreated_m = 0.0;
+  };
+
   // Decides what the robot does after the proposal made at state s; fills the record.
   auto decide = [&](StepRecord& r, const RobotState& s, StepStatus previous) {
     const bool moving_on = followsPlan(previous);
@@ -414,15 +422,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     r.update.planning_time_s += repaired.planning_time_s;
     r.update.solver_iterations += repaired.solver_iterations;
     if (repaired.plan_usable && !repaired.plan.empty()) {
-      const PlanVerdict verdict = check.check(repaired.plan, s.t, s.t + sup.decision_period_s);
-      r.update.plan = std::move(repaired.plan);
       r.update.note = repaired.note;
-      r.update.replanned = true;
-      r.status = StepStatus::kRepaired;
-      r.executed_plan_risk = verdict.max_risk_execution;
-      executing = r.update.plan;
-      hold_count = 0;
-      retreated_m = 0.0;
+      follow(r, s, std::move(repaired.plan), StepStatus::kRepaired);
       return;
     }
     r.update.note = r.rejection.empty() ? repaired.note : r.rejection + "; " + repaired.note;
@@ -470,14 +471,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       r.update.solver_iterations += routed.solver_iterations;
       r.update.note += "; " + routed.note;
       if (routed.plan_usable && !routed.plan.empty()) {
-        const PlanVerdict verdict = check.check(routed.plan, s.t, s.t + sup.decision_period_s);
-        r.update.plan = std::move(routed.plan);
-        r.update.replanned = true;
-        r.status = StepStatus::kExploring;
-        r.executed_plan_risk = verdict.max_risk_execution;
-        executing = r.update.plan;
-        hold_count = 0;
-        retreated_m = 0.0;
+        follow(r, s, std::move(routed.plan), StepStatus::kExploring);
         return;
       }
     }
