@@ -96,12 +96,9 @@ std::string prepareOutputDirectory(const std::string& out_dir, bool force) {
             fs::remove(entry, ec);
             continue;
           }
-          {
-            const fs::path& path = entry;
-            return "'" + path.string() +
-                   "' is not listed in riskplan's manifest, and this run would overwrite it; "
-                   "move it away or use another --out directory";
-          }
+          return "'" + entry.string() +
+                 "' is not listed in riskplan's manifest, and this run would overwrite it; "
+                 "move it away or use another --out directory";
         }
         fs::remove(sub, ec);  // only succeeds when empty
       }
