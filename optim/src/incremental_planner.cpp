@@ -115,6 +115,12 @@ PlanUpdate IncrementalGpmp2Planner::start(const RobotState& state) {
   return update;
 }
 
+double IncrementalGpmp2Planner::intervalDuration() const {
+  return plan_.numStates() > 0
+             ? plan_.dt()
+             : optimizer_.settings().total_time_s / optimizer_.settings().num_intervals;
+}
+
 int IncrementalGpmp2Planner::maxIntervals() const {
   return std::max(2, settings_.max_interval_ratio * optimizer_.settings().num_intervals);
 }
@@ -133,9 +139,7 @@ std::vector<Eigen::VectorXd> IncrementalGpmp2Planner::remainingWaypoints() const
 
 Trajectory IncrementalGpmp2Planner::retimed(const RobotState& state,
                                             std::vector<Eigen::VectorXd> waypoints) const {
-  const double dt = plan_.numStates() > 0 ? plan_.dt()
-                                          : optimizer_.settings().total_time_s /
-                                                optimizer_.settings().num_intervals;
+  const double dt = intervalDuration();
   waypoints.insert(waypoints.begin(), state.q);
   if (waypoints.size() < 2 || (waypoints.back() - goal_q_).norm() > 0.0) waypoints.push_back(goal_q_);
   double length = 0.0;
@@ -264,18 +268,13 @@ PlanUpdate IncrementalGpmp2Planner::firstAccepted(const RobotState& state,
 Trajectory IncrementalGpmp2Planner::alongPath(const RobotState& state, const GlobalPath& path,
                                               const Eigen::VectorXd& end_q,
                                               double speed_mps) const {
-  const double dt = plan_.numStates() > 0 ? plan_.dt()
-                                          : optimizer_.settings().total_time_s /
-                                                optimizer_.settings().num_intervals;
+  const double dt = intervalDuration();
   const double speed = speed_mps > 0.0 ? speed_mps : nominalSpeed() > 0.0 ? nominalSpeed() : 0.5;
   int intervals = static_cast<int>(std::ceil(path.length_m / (speed * dt)));
   intervals = std::max(2, std::min(intervals, maxIntervals()));
   Trajectory t = initialTrajectoryFromPath(path, state.q, end_q, intervals,
                                            path.length_m / (intervals * dt));
-  Eigen::VectorXd x0(t.stateDim());
-  x0 << state.q, state.q_dot;
-  if (x0.size() == 6) x0[2] += kTwoPi * std::round((t.q(0)[2] - x0[2]) / kTwoPi);
-  t.setState(0, x0);
+  t.setState(0, heldState(state, 0, &t));
   return t;
 }
 

@@ -111,6 +111,7 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
                        const Eigen::VectorXd& end_q, double speed_mps = 0.0) const;
   double nominalSpeed() const;
   int maxIntervals() const;  // of a re-timed plan
+  double intervalDuration() const;  // Δ of the plan, or of the first plan before there is one
   // Initial trajectories from the global search on the current belief (empty without one).
   std::vector<Trajectory> globalInitialisations(const RobotState& state) const;
 
