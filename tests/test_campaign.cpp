@@ -544,9 +544,13 @@ TEST(CampaignCsv, RowsRoundTripExactly) {
   row.path_length_m = 12.687885018795805;
   row.error = "solver said \"no\", twice";
   row.plan_time_p95_ms = 3.25;
+  row.verdict = "infeasible";
+  row.verdict_reason = "no path under alpha by the belief: known danger, or obstacles";
   const CampaignEpisodeRow back = parseEpisodeRow(toCsv(row));
   EXPECT_EQ(toCsv(back), toCsv(row));
   EXPECT_EQ(back.error, row.error);
+  EXPECT_EQ(back.verdict, row.verdict);
+  EXPECT_EQ(back.verdict_reason, row.verdict_reason);
   EXPECT_EQ(back.seed, row.seed);
   EXPECT_EQ(back.start.y(), row.start.y());
   EXPECT_TRUE(std::isnan(back.path_length_ratio));
@@ -558,8 +562,12 @@ TEST(CampaignCsv, RowsRoundTripExactly) {
   step.t_s = 10.000000000000002;
   step.num_samples = 41;
   step.triggered = true;
+  step.status = "stopped";
+  step.rejected_by = "risk_execution";
+  step.executed_plan_risk = 29.5;
   step.planning_time_ms = 0.125;
   EXPECT_EQ(toCsv(parseStepRow(toCsv(step))), toCsv(step));
+  EXPECT_EQ(parseStepRow(toCsv(step)).rejected_by, "risk_execution");
   EXPECT_THROW(parseEpisodeRow("1,2,3"), std::invalid_argument);
   EXPECT_THROW(parseStepRow(toCsv(step) + ",extra"), std::invalid_argument);
 }
@@ -588,6 +596,10 @@ TEST_F(CampaignFiles, SummaryCountsRatesAgainstTheOracle) {
       row(0, "bitstar", 11.0, false, true, 10.0),
       row(5, "cvar", 1.0, true, true, 0.0),  // episode beyond the campaign: left out
   };
+  rows[1].verdict = "goal";
+  rows[3].verdict = "infeasible";
+  rows[4].verdict = "time_limit";
+  rows[5].verdict = "infeasible";  // beyond the campaign: not counted
   CampaignEpisodeRow failed = row(1, "bitstar", 0.0, false, false, 0.0);
   failed.error = "could not run";
   rows.push_back(failed);
@@ -620,7 +632,12 @@ TEST_F(CampaignFiles, SummaryCountsRatesAgainstTheOracle) {
   EXPECT_NEAR(bitstar.success_rate, 0.0, kTolerance);
   EXPECT_NEAR(bitstar.collision_rate, 0.0, kTolerance);  // over the run that ran
   EXPECT_EQ(bitstar.ratio_episodes, 0);                  // goal not reached
+  EXPECT_NEAR(bitstar.time_limit_rate, 0.5, kTolerance);  // of both runs, the failed one too
+  EXPECT_NEAR(bitstar.infeasible_rate, 0.0, kTolerance);
   EXPECT_NEAR(summary[2].length_ratio_mean, 1.0, kTolerance);
+  EXPECT_NEAR(summary[2].infeasible_rate, 0.5, kTolerance);
+  EXPECT_NEAR(cvar.infeasible_rate, 0.0, kTolerance);
+  EXPECT_NE(summaryMarkdown(config, summary).find("| infeasible | time limit |"), std::string::npos);
   EXPECT_TRUE(std::isnan(rows[4].path_length_ratio));
   EXPECT_NEAR(rows[0].path_length_ratio, 1.2, kTolerance);
 }

@@ -343,7 +343,7 @@ std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
     s.planner = toString(variant.kind);
     s.setting = variantSetting(config, v);
     std::vector<double> max_hazard, integrated, ratio, replans;
-    int success = 0, goal = 0, collision = 0, exceed = 0, ran = 0;
+    int success = 0, goal = 0, infeasible = 0, time_limit = 0, collision = 0, exceed = 0, ran = 0;
     for (const CampaignEpisodeRow& row : rows) {
       if (row.variant != variant.name || row.episode >= config.episodes) continue;
       ++s.episodes;
@@ -354,6 +354,8 @@ std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
       ++ran;
       success += row.success;
       goal += row.goal_reached;
+      infeasible += row.verdict == "infeasible";
+      time_limit += row.verdict == "time_limit";
       collision += !row.collision_free;
       exceed += row.exceeded_alpha;
       max_hazard.push_back(row.max_true_hazard);
@@ -364,6 +366,8 @@ std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
     const double nan = std::numeric_limits<double>::quiet_NaN();
     s.success_rate = s.episodes ? static_cast<double>(success) / s.episodes : nan;
     s.goal_rate = s.episodes ? static_cast<double>(goal) / s.episodes : nan;
+    s.infeasible_rate = s.episodes ? static_cast<double>(infeasible) / s.episodes : nan;
+    s.time_limit_rate = s.episodes ? static_cast<double>(time_limit) / s.episodes : nan;
     s.collision_rate = ran ? static_cast<double>(collision) / ran : nan;
     s.exceed_alpha_rate = ran ? static_cast<double>(exceed) / ran : nan;
     s.max_hazard_mean = mean(max_hazard);
@@ -390,16 +394,20 @@ std::string summaryMarkdown(const CampaignConfig& config,
                             const std::vector<VariantSummary>& summary) {
   std::ostringstream md;
   const int oracle = config.oracleIndex();
-  md << "| variant | planner | setting | runs | success | collision | max g > α | max g mean | "
-        "max g p95 | ∫g ds mean | length / oracle | replans | plan ms median | plan ms p95 |\n";
-  md << "|---|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  md << "| variant | planner | setting | runs | success | goal | infeasible | time limit | "
+        "collision | max g > α | max g mean | max g p95 | ∫g ds mean | length / oracle mean | "
+        "median | replans | plan ms median | plan ms p95 |\n";
+  md << "|---|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   for (const VariantSummary& s : summary) {
     md << "| " << s.variant << " | " << s.planner << " | " << s.setting << " | " << s.episodes;
     if (s.errors) md << " (" << s.errors << " failed to run)";
-    md << " | " << percent(s.success_rate) << " | " << percent(s.collision_rate) << " | "
+    md << " | " << percent(s.success_rate) << " | " << percent(s.goal_rate) << " | "
+       << percent(s.infeasible_rate) << " | " << percent(s.time_limit_rate) << " | "
+       << percent(s.collision_rate) << " | "
        << percent(s.exceed_alpha_rate) << " | " << fixed(s.max_hazard_mean, 1) << " | "
        << fixed(s.max_hazard_p95, 1) << " | " << fixed(s.integrated_hazard_mean, 1) << " | "
-       << (oracle >= 0 ? fixed(s.length_ratio_mean, 3) : "–") << " | " << fixed(s.replans_mean, 1)
+       << (oracle >= 0 ? fixed(s.length_ratio_mean, 3) : "–") << " | "
+       << (oracle >= 0 ? fixed(s.length_ratio_median, 3) : "–") << " | " << fixed(s.replans_mean, 1)
        << " | " << fixed(s.plan_time_median_ms, 1) << " | " << fixed(s.plan_time_p95_ms, 1)
        << " |\n";
   }
@@ -408,7 +416,8 @@ std::string summaryMarkdown(const CampaignConfig& config,
 
 std::string summaryCsv(const std::vector<VariantSummary>& summary) {
   std::ostringstream csv;
-  csv << "variant,planner,setting,episodes,errors,success_rate,goal_rate,collision_rate,"
+  csv << "variant,planner,setting,episodes,errors,success_rate,goal_rate,infeasible_rate,"
+         "time_limit_rate,collision_rate,"
          "exceed_alpha_rate,max_hazard_mean,max_hazard_p95,integrated_hazard_mean,"
          "ratio_episodes,length_ratio_mean,length_ratio_median,replans_mean,"
          "plan_time_median_ms,plan_time_p95_ms\n";
@@ -417,6 +426,7 @@ std::string summaryCsv(const std::vector<VariantSummary>& summary) {
     std::replace(setting.begin(), setting.end(), ',', ';');
     csv << s.variant << ',' << s.planner << ',' << setting << ',' << s.episodes << ',' << s.errors
         << ',' << csvNumber(s.success_rate) << ',' << csvNumber(s.goal_rate) << ','
+        << csvNumber(s.infeasible_rate) << ',' << csvNumber(s.time_limit_rate) << ','
         << csvNumber(s.collision_rate) << ',' << csvNumber(s.exceed_alpha_rate) << ','
         << csvNumber(s.max_hazard_mean) << ',' << csvNumber(s.max_hazard_p95) << ','
         << csvNumber(s.integrated_hazard_mean) << ',' << s.ratio_episodes << ','

@@ -206,6 +206,7 @@ const std::vector<std::string> kEpisodeColumns = {"episode",
                                                   "num_samples",
                                                   "error",
                                                   "verdict",
+                                                  "verdict_reason",
                                                   "plan_time_median_ms",
                                                   "plan_time_p95_ms",
                                                   "plan_time_max_ms",
@@ -213,8 +214,9 @@ const std::vector<std::string> kEpisodeColumns = {"episode",
                                                   "wall_time_s"};
 
 const std::vector<std::string> kStepColumns = {
-    "episode",   "variant",     "step",        "t_s",           "num_samples",     "replanned",
-    "triggered", "plan_usable", "true_hazard", "max_plan_risk", "planning_time_ms"};
+    "episode",     "variant",     "step",          "t_s",         "num_samples",
+    "replanned",   "triggered",   "plan_usable",   "status",      "rejected_by",
+    "true_hazard", "max_plan_risk", "executed_plan_risk", "planning_time_ms"};
 
 std::string join(const std::vector<std::string>& fields) {
   std::string line;
@@ -265,6 +267,7 @@ std::string toCsv(const CampaignEpisodeRow& r) {
                std::to_string(r.num_samples),
                quoteField(r.error),
                r.verdict,
+               quoteField(r.verdict_reason),
                formatExact(r.plan_time_median_ms),
                formatExact(r.plan_time_p95_ms),
                formatExact(r.plan_time_max_ms),
@@ -275,7 +278,8 @@ std::string toCsv(const CampaignEpisodeRow& r) {
 std::string toCsv(const CampaignStepRow& r) {
   return join({std::to_string(r.episode), r.variant, std::to_string(r.step), formatExact(r.t_s),
                std::to_string(r.num_samples), flag(r.replanned), flag(r.triggered),
-               flag(r.plan_usable), formatExact(r.true_hazard), formatExact(r.max_plan_risk),
+               flag(r.plan_usable), r.status, r.rejected_by, formatExact(r.true_hazard),
+               formatExact(r.max_plan_risk), formatExact(r.executed_plan_risk),
                formatExact(r.planning_time_ms)});
 }
 
@@ -313,6 +317,7 @@ CampaignEpisodeRow parseEpisodeRow(const std::string& line) {
   r.num_samples = static_cast<std::size_t>(f.unsignedInteger());
   r.error = f.text();
   r.verdict = f.text();
+  r.verdict_reason = f.text();
   r.plan_time_median_ms = f.number();
   r.plan_time_p95_ms = f.number();
   r.plan_time_max_ms = f.number();
@@ -332,8 +337,11 @@ CampaignStepRow parseStepRow(const std::string& line) {
   r.replanned = f.flag();
   r.triggered = f.flag();
   r.plan_usable = f.flag();
+  r.status = f.text();
+  r.rejected_by = f.text();
   r.true_hazard = f.number();
   r.max_plan_risk = f.number();
+  r.executed_plan_risk = f.number();
   r.planning_time_ms = f.number();
   return r;
 }
@@ -553,6 +561,7 @@ CampaignRun runDrawnEpisode(const CampaignConfig& config, const EpisodeDraw& dra
     row.replans = m.replans;
     row.failed_replans = m.failed_replans;
     row.verdict = m.verdict;
+    row.verdict_reason = m.verdict_reason;
     row.triggers = m.triggers;
     row.num_samples = m.num_samples;
     std::vector<double> plan_ms;
@@ -568,6 +577,9 @@ CampaignRun runDrawnEpisode(const CampaignConfig& config, const EpisodeDraw& dra
       step.plan_usable = r.update.plan_usable;
       step.true_hazard = r.true_hazard;
       step.max_plan_risk = r.max_plan_risk;
+      step.status = toString(r.status);
+      step.rejected_by = toString(r.rejected_by);
+      step.executed_plan_risk = r.executed_plan_risk;
       step.planning_time_ms = 1e3 * r.update.planning_time_s;
       if (step.replanned) plan_ms.push_back(step.planning_time_ms);
       if (r.step == 0) row.first_plan_ms = step.planning_time_ms;

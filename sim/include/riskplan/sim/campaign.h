@@ -256,6 +256,7 @@ struct CampaignEpisodeRow {
   // How the mission ended: goal, time_limit, infeasible (no path under alpha by the belief),
   // step_limit; empty when it could not run.
   std::string verdict;
+  std::string verdict_reason;  // why an infeasible mission ended (EpisodeMetrics::verdict_reason)
   // Wall clock (kCampaignTimingColumns): over the planning calls that computed a plan,
   // first plan included.
   double plan_time_median_ms = 0.0;
@@ -275,8 +276,11 @@ struct CampaignStepRow {
   bool replanned = false;
   bool triggered = false;
   bool plan_usable = true;
+  std::string status;       // the supervisor's decision: accepted, repaired, stopped, ... (toString(StepStatus))
+  std::string rejected_by;  // the plan-check test the proposal failed, empty when none
   double true_hazard = 0.0;
   double max_plan_risk = 0.0;
+  double executed_plan_risk = 0.0;  // max r_β over the execution span of the plan followed
   double planning_time_ms = 0.0;  // wall clock
 };
 
@@ -309,6 +313,8 @@ struct VariantSummary {
   int errors = 0;
   double success_rate = 0.0;
   double goal_rate = 0.0;
+  double infeasible_rate = 0.0;  // missions ended by the infeasible verdict, of all episodes
+  double time_limit_rate = 0.0;  // missions ended by the mission time limit, of all episodes
   double collision_rate = 0.0;
   double exceed_alpha_rate = 0.0;
   double max_hazard_mean = 0.0;
