@@ -288,10 +288,21 @@ TEST_F(CampaignRunTest, FourEpisodeCampaignRunsEndToEnd) {
   for (std::size_t i = 1; i < step_lines.size(); ++i) {
     const CampaignStepRow step = parseStepRow(step_lines[i]);
     ++steps_per_run[{step.episode, step.variant}];
+    // Every step names the supervisor's decision; a followed plan carries its span's risk.
+    static const std::set<std::string> kStatuses = {"accepted", "repaired",   "stopped",
+                                                    "holding",  "retreating", "exploring",
+                                                    "infeasible", "goal"};
+    EXPECT_EQ(kStatuses.count(step.status), 1u) << step_lines[i];
+    if (step.status == "stopped" || step.status == "holding" || step.status == "retreating") {
+      EXPECT_EQ(step.executed_plan_risk, 0.0) << step_lines[i];
+    }
   }
   for (const CampaignEpisodeRow& row : r.rows) {
     const int recorded = steps_per_run[std::make_pair(row.episode, row.variant)];
     EXPECT_EQ(recorded, row.steps + 1) << row.variant;
+    // Only the infeasible verdict comes with a reason, and it always does.
+    EXPECT_EQ(row.verdict == "infeasible", !row.verdict_reason.empty())
+        << row.variant << " " << row.episode << ": " << row.verdict << " / " << row.verdict_reason;
   }
   EXPECT_EQ(lines(readFile(out() / "summary.csv")).size(), 4u);
   const std::string md = readFile(out() / "summary.md");
