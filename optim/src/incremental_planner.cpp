@@ -121,8 +121,11 @@ double IncrementalGpmp2Planner::intervalDuration() const {
              : optimizer_.settings().total_time_s / optimizer_.settings().num_intervals;
 }
 
-int IncrementalGpmp2Planner::maxIntervals() const {
-  return std::max(2, settings_.max_interval_ratio * optimizer_.settings().num_intervals);
+int IncrementalGpmp2Planner::intervalsAt(double length_m, double speed_mps, double dt) const {
+  const int intervals = speed_mps > 0.0 ? static_cast<int>(std::ceil(length_m / (speed_mps * dt)))
+                                        : optimizer_.settings().num_intervals;
+  const int cap = std::max(2, settings_.max_interval_ratio * optimizer_.settings().num_intervals);
+  return std::max(2, std::min(intervals, cap));
 }
 
 double IncrementalGpmp2Planner::nominalSpeed() const {
@@ -146,10 +149,7 @@ Trajectory IncrementalGpmp2Planner::retimed(const RobotState& state,
   for (std::size_t i = 1; i < waypoints.size(); ++i) {
     length += (waypoints[i].head<2>() - waypoints[i - 1].head<2>()).norm();
   }
-  const double speed = nominalSpeed();
-  int intervals = speed > 0.0 ? static_cast<int>(std::ceil(length / (speed * dt)))
-                              : optimizer_.settings().num_intervals;
-  intervals = std::max(2, std::min(intervals, maxIntervals()));
+  const int intervals = intervalsAt(length, nominalSpeed(), dt);
   Trajectory trajectory = polylineTrajectory(waypoints, intervals, intervals * dt);
   trajectory.setState(0, heldState(state, 0, &trajectory));
   return trajectory;
@@ -270,8 +270,7 @@ Trajectory IncrementalGpmp2Planner::alongPath(const RobotState& state, const Glo
                                               double speed_mps) const {
   const double dt = intervalDuration();
   const double speed = speed_mps > 0.0 ? speed_mps : nominalSpeed() > 0.0 ? nominalSpeed() : 0.5;
-  int intervals = static_cast<int>(std::ceil(path.length_m / (speed * dt)));
-  intervals = std::max(2, std::min(intervals, maxIntervals()));
+  const int intervals = intervalsAt(path.length_m, speed, dt);
   Trajectory t = initialTrajectoryFromPath(path, state.q, end_q, intervals,
                                            path.length_m / (intervals * dt));
   t.setState(0, heldState(state, 0, &t));

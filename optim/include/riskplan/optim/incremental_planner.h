@@ -110,7 +110,9 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   Trajectory alongPath(const RobotState& state, const GlobalPath& path,
                        const Eigen::VectorXd& end_q, double speed_mps = 0.0) const;
   double nominalSpeed() const;
-  int maxIntervals() const;  // of a re-timed plan
+  // N' = ⌈length/(speed·Δ)⌉ (the optimiser's N when speed is 0), within [2, the
+  // max_interval_ratio cap]: the interval count of a plan re-timed or laid along a path.
+  int intervalsAt(double length_m, double speed_mps, double dt) const;
   double intervalDuration() const;  // Δ of the plan, or of the first plan before there is one
   // Initial trajectories from the global search on the current belief (empty without one).
   std::vector<Trajectory> globalInitialisations(const RobotState& state) const;
