@@ -194,6 +194,12 @@ void checkYamlShape(const std::string& path, const std::string& text) {
       const char c = line[i];
       const char next = i + 1 < line.size() ? line[i + 1] : ' ';
       const bool next_blank = next == ' ' || next == '\t';
+      if (quote == 0 && c == '#' && std::strchr(" \t\n", previous) != nullptr) {
+        break;  // the rest of the line is a comment
+      }
+      // Whether this character follows a closed top-level [ ] or { } with only blanks between.
+      const bool after_closed_flow = closed_flow;
+      if (c != ' ' && c != '\t') closed_flow = false;
       if (quote != 0) {
         if (quote == '"' && c == '\\') {
           ++i;  // skip the escaped character
@@ -201,8 +207,6 @@ void checkYamlShape(const std::string& path, const std::string& text) {
         } else if (c == quote) {
           quote = 0;
         }
-      } else if (c == '#' && std::strchr(" \t\n", previous) != nullptr) {
-        break;  // the rest of the line is a comment
       } else if (c == ' ' || c == '\t') {
         // blanks keep the position's kind
       } else if ((c == '\'' || c == '"') && node_start) {
@@ -217,11 +221,7 @@ void checkYamlShape(const std::string& path, const std::string& text) {
         --depth;
         node_start = false;
         closed_flow = depth == 0;
-        content += c;
-        previous = c;
-        ++column;
-        continue;
-      } else if (c == ',' && depth == 0 && closed_flow) {
+      } else if (c == ',' && depth == 0 && after_closed_flow) {
         // "[1]," or "{}," as a document: yaml-cpp 0.7 loops forever (found by fuzz_scenario).
         fail(line_number, column,
              "YAML syntax error: ',' after a closed [ ] or { } list, outside any list");
@@ -234,7 +234,6 @@ void checkYamlShape(const std::string& path, const std::string& text) {
       } else {
         node_start = false;
       }
-      if (c != ' ' && c != '\t') closed_flow = false;
       content += c;
       previous = c;
       if ((static_cast<unsigned char>(c) & 0xC0) != 0x80) ++column;
