@@ -17,7 +17,7 @@ endforeach()
 
 # The plotting script, on a synthetic run directory (no C++ involved).
 add_test(NAME plot_run COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/test_plot_run.py)
+set_tests_properties(plot_run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # Includes point down core -> gp -> factors -> optim -> sim -> apps (docs/architecture.md).
 add_test(NAME include_order
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_includes.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(plot_run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
