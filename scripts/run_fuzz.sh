@@ -2,17 +2,24 @@
 # Runs the libFuzzer targets built in BUILD_DIR (cmake -DRISKPLAN_FUZZ=ON, see
 # docs/robustness.md) for SECONDS each, or for N inputs each from a fixed random seed
 # (runs=N: the same inputs on every machine, so CI passes or fails the same way), seeded with
-# the shipped files and the bad-input corpus. Any crash, sanitizer report, leak, timeout or
-# out-of-memory fails (exit 1); the reproducer is left in BUILD_DIR/fuzz-findings/.
+# the shipped files and the bad-input corpus. Any crash, sanitizer report, leak, timeout,
+# out-of-memory or a fuzzer that does not stop fails (exit 1); the reproducer is left in
+# BUILD_DIR/fuzz-findings/.
 # usage: scripts/run_fuzz.sh [BUILD_DIR=build-fuzz] [SECONDS=60 | runs=N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build-fuzz}"
 budget="${2:-60}"
 case "$budget" in
-  runs=*) limit=(-runs="${budget#runs=}" -seed=1 -max_total_time=900); what="${budget#runs=} inputs" ;;
-  *) limit=(-max_total_time="$budget"); what="$budget s" ;;
+  runs=*) total=300; limit=(-runs="${budget#runs=}" -seed=1 -max_total_time=$total)
+          what="${budget#runs=} inputs" ;;
+  *) total="$budget"; limit=(-max_total_time="$budget"); what="$budget s" ;;
 esac
+# libFuzzer checks its time budget only between inputs and relies on a SIGALRM handler for
+# -timeout; once (yaml-cpp's endless LoadAll, now avoided) neither ended a CI run within its 90
+# minutes. So each target also runs under coreutils timeout, which ends a stuck fuzzer (and
+# fails the run) a minute past its budget.
+watchdog=(timeout --kill-after=10 $((total + 60)))
 seeds="$build/fuzz-seeds"
 findings="$build/fuzz-findings"
 mkdir -p "$seeds/map" "$findings"
@@ -35,7 +42,7 @@ run() {  # target, seed directories...
   local corpus="$build/fuzz-corpus/$target"
   mkdir -p "$corpus"
   echo "run_fuzz: $target for $what"
-  if ! "$build/fuzz/$target" "${limit[@]}" -rss_limit_mb=2048 -timeout=20 \
+  if ! "${watchdog[@]}" "$build/fuzz/$target" "${limit[@]}" -rss_limit_mb=2048 -timeout=20 \
       -print_final_stats=1 -artifact_prefix="$findings/$target-" "$corpus" "$@" \
       > "$build/fuzz-$target.log" 2>&1; then
     echo "run_fuzz: $target FOUND A PROBLEM; log $build/fuzz-$target.log, inputs in $findings/"

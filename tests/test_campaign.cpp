@@ -702,6 +702,11 @@ TEST_F(CampaignFiles, MalformedFilesGiveFileLineAndKey) {
               26, "variants[2].risk.metric", "does not apply to the oracle");
   expectError(write("j.yaml", edit("  near_line: 1.0", "  near_line: '1.0'")), 15,
               "hazard.near_line", "expected a number");
+  // Document level: a second document, and text that yaml-cpp 0.7's YAML::LoadAll read as
+  // endless empty documents (it never returned on this file).
+  expectError(write("k.yaml", good + "---\nname: again\n"), 26, "", "a second one starts here");
+  expectError(write("l.yaml", "- name: stray\n\"quoted\",\n"), 2, "",
+              "does not continue the document above");
 }
 
 TEST_F(CampaignFiles, BitStarOnACarIsRefused) {

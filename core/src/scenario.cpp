@@ -33,6 +33,7 @@
 
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/core/text_input.h"
+#include "riskplan/core/yaml_document.h"
 
 namespace riskplan {
 namespace {
@@ -137,31 +138,6 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
     }
   }
   return row[b.size()];
-}
-
-bool isQuoted(const YAML::Node& node) {
-  return node.Tag() == "!" || node.Tag() == "tag:yaml.org,2002:str";
-}
-
-std::string describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Null:
-      return "an empty value";
-    case YAML::NodeType::Scalar:
-      return (isQuoted(node) ? "the string '" : "'") + node.Scalar() + "'";
-    case YAML::NodeType::Sequence:
-      return "a list of " + std::to_string(node.size()) + " item" + (node.size() == 1 ? "" : "s");
-    case YAML::NodeType::Map:
-      return "a map";
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "an undefined value";
-}
-
-SourceLocation locationOf(const std::string& file, const YAML::Mark& mark) {
-  if (mark.is_null()) return {file, 0, 0};
-  return {file, mark.line + 1, mark.column + 1};
 }
 
 class Parser;
@@ -1084,28 +1060,11 @@ SourceLocation Scenario::locate(const std::string& key_path) const {
 Scenario loadScenario(const std::string& path) {
   Scenario scenario;
   scenario.file = path;
-  auto fail = [&](int line, int column, const std::string& message) {
-    throw ScenarioError({path, line, column}, "", message);
-  };
   const std::string text = readConfigText(path, "scenario file");
   checkYamlShape(path, text);
-
-  std::vector<YAML::Node> documents;
-  try {
-    documents = YAML::LoadAll(text);
-  } catch (const YAML::Exception& e) {
-    const SourceLocation where = locationOf(path, e.mark);
-    fail(where.line, where.column, "YAML syntax error: " + e.msg);
-  }
-  if (documents.empty() || (documents.size() == 1 && documents[0].IsNull())) {
-    fail(1, 1, "the file is empty: a scenario needs at least start, goal and world");
-  }
-  if (documents.size() > 1) {
-    const SourceLocation where = locationOf(path, documents[1].Mark());
-    fail(where.line, where.column,
-         "a scenario file holds one YAML document, found " + std::to_string(documents.size()));
-  }
-  Parser(&scenario).parseRoot(documents[0], fs::path(path).parent_path());
+  const YAML::Node root =
+      loadOneYamlDocument(path, text, "scenario file", "at least start, goal and world");
+  Parser(&scenario).parseRoot(root, fs::path(path).parent_path());
   checkScenarioValues(scenario);
   return scenario;
 }

@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "riskplan/core/text_input.h"
+#include "riskplan/core/yaml_document.h"
 #include "riskplan/core/version.h"
 #include "riskplan/core/format.h"
 #include "riskplan/sim/campaign.h"
@@ -62,31 +63,6 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
     }
   }
   return row[b.size()];
-}
-
-bool isQuoted(const YAML::Node& node) {
-  return node.Tag() == "!" || node.Tag() == "tag:yaml.org,2002:str";
-}
-
-std::string describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Null:
-      return "an empty value";
-    case YAML::NodeType::Scalar:
-      return (isQuoted(node) ? "the string '" : "'") + node.Scalar() + "'";
-    case YAML::NodeType::Sequence:
-      return "a list of " + std::to_string(node.size()) + " item" + (node.size() == 1 ? "" : "s");
-    case YAML::NodeType::Map:
-      return "a map";
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "an undefined value";
-}
-
-SourceLocation locationOf(const std::string& file, const YAML::Mark& mark) {
-  if (mark.is_null()) return {file, 0, 0};
-  return {file, mark.line + 1, mark.column + 1};
 }
 
 std::string fingerprint(const std::string& text) {
@@ -615,27 +591,10 @@ int CampaignConfig::oracleIndex() const {
 CampaignConfig loadCampaign(const std::string& path) {
   CampaignConfig config;
   config.file = path;
-  auto fail = [&](int line, int column, const std::string& message) {
-    throw ScenarioError({path, line, column}, "", message);
-  };
   const std::string text = readConfigText(path, "campaign file");
   checkYamlShape(path, text);
-  std::vector<YAML::Node> documents;
-  try {
-    documents = YAML::LoadAll(text);
-  } catch (const YAML::Exception& e) {
-    const SourceLocation where = locationOf(path, e.mark);
-    fail(where.line, where.column, "YAML syntax error: " + e.msg);
-  }
-  if (documents.empty() || (documents.size() == 1 && documents[0].IsNull())) {
-    fail(1, 1, "the file is empty: a campaign needs base_scenario, episodes and variants");
-  }
-  if (documents.size() > 1) {
-    const SourceLocation where = locationOf(path, documents[1].Mark());
-    fail(where.line, where.column,
-         "a campaign file holds one YAML document, found " + std::to_string(documents.size()));
-  }
-  Reader(&config).parseRoot(documents[0]);
+  Reader(&config).parseRoot(
+      loadOneYamlDocument(path, text, "campaign file", "base_scenario, episodes and variants"));
 
   // Every variant's scenario must pass the scenario checks; errors in overridden keys point
   // at the campaign file.

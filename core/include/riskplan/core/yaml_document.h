@@ -1,0 +1,35 @@
+#pragma once
+// YAML reading shared by the loaders of user files (scenario, campaign, map_server map). It
+// names yaml-cpp types, so including it needs yaml-cpp's headers (a private dependency of the
+// library otherwise).
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+
+#include "riskplan/core/scenario.h"
+
+namespace riskplan {
+
+// The file position of a yaml-cpp mark (1-based; 0 when yaml-cpp gives none).
+SourceLocation locationOf(const std::string& file, const YAML::Mark& mark);
+
+// How a value reads in an error message: "an empty value", "'3'", "the string 'x'", "a list of
+// 2 items", "a map".
+std::string describe(const YAML::Node& node);
+
+// Whether a scalar was written in quotes ("3" is a string, 3 a number).
+bool isQuoted(const YAML::Node& node);
+
+// The one document of `text`, read from `path`. Throws ScenarioError at the line and column
+// for a YAML syntax error, for an empty file ("the file is empty: a <kind> needs <needs>") and
+// for a second document.
+//
+// It never calls YAML::LoadAll: on a token the parser does not consume (a quoted line inside a
+// plain multi-line scalar, "(a in (\n\"b\",\n c))"), yaml-cpp 0.7 reports an empty document at
+// that token again and again, so LoadAll loops forever, allocating. Here at most two documents
+// are read and a second one is an error.
+YAML::Node loadOneYamlDocument(const std::string& path, const std::string& text,
+                               const std::string& kind, const std::string& needs);
+
+}  // namespace riskplan
