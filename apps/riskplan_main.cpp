@@ -6,12 +6,15 @@
 #include <glog/logging.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <system_error>
+#include <vector>
 
+#include "riskplan/core/format.h"
 #include "riskplan/core/version.h"
 #include "riskplan/sim/campaign.h"
 #include "riskplan/sim/commands.h"
@@ -31,6 +34,44 @@ std::string defaultPlotScript() {
     if (fs::is_regular_file(installed, ec)) return installed.lexically_normal().string();
   }
   return RISKPLAN_PLOT_SCRIPT;
+}
+
+// One line for a mistyped subcommand or long option, with the nearest valid name, or "" when
+// every word is known. Checked before CLI11 parses, whose own message for "repaly" is "A
+// subcommand is required" and for "--otu" names the required option it then misses.
+std::string unknownWord(int argc, char** argv, const std::vector<CLI::App*>& subcommands) {
+  if (argc < 2 || argv[1][0] == '-') return "";
+  std::vector<std::string> names;
+  const CLI::App* chosen = nullptr;
+  for (const CLI::App* sub : subcommands) {
+    names.push_back(sub->get_name());
+    if (sub->get_name() == argv[1]) chosen = sub;
+  }
+  auto hint = [](const std::string& closest, const std::string& prefix) {
+    return closest.empty() ? std::string() : " (did you mean '" + prefix + closest + "'?)";
+  };
+  if (chosen == nullptr) {
+    std::string list;
+    for (const std::string& name : names) list += (list.empty() ? "" : ", ") + name;
+    return std::string("unknown subcommand '") + argv[1] + "'" +
+           hint(riskplan::closestName(argv[1], names), "") + "; subcommands: " + list;
+  }
+  std::vector<std::string> options{"help"};
+  for (const CLI::Option* option : chosen->get_options()) {
+    for (const std::string& name : option->get_lnames()) options.push_back(name);
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--") break;
+    if (word.rfind("--", 0) != 0) continue;
+    const std::string name = word.substr(2, word.find('=') - 2);
+    if (std::find(options.begin(), options.end(), name) == options.end()) {
+      return chosen->get_name() + ": unknown option '--" + name + "'" +
+             hint(riskplan::closestName(name, options), "--") + "; run 'riskplan " +
+             chosen->get_name() + " --help' for its options";
+    }
+  }
+  return "";
 }
 
 }  // namespace
@@ -90,6 +131,11 @@ int main(int argc, char** argv) {
   campaign_cmd->add_flag("--quiet", campaign.quiet, "no progress or summary output");
   campaign_cmd->add_flag("--no-plots", campaign_no_plots, "write data and summaries, no figures");
 
+  const std::string unknown = unknownWord(argc, argv, {replay_cmd, validate_cmd, campaign_cmd});
+  if (!unknown.empty()) {
+    std::cerr << "riskplan: " << unknown << "\n";
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -114,6 +114,25 @@ TEST(Cli, UsageErrorsExitWith2) {
   EXPECT_EQ(run("--version").status, 0);
 }
 
+TEST(Cli, AMistypedSubcommandOrOptionIsNamedWithTheNearestValidOne) {
+  const CliRun subcommand = run("repaly '" + kScenario + "' --out x");
+  EXPECT_EQ(subcommand.status, 2);
+  EXPECT_NE(subcommand.output.find("unknown subcommand 'repaly' (did you mean 'replay'?)"),
+            std::string::npos)
+      << subcommand.output;
+  const CliRun option = run("replay '" + kScenario + "' --otu x");
+  EXPECT_EQ(option.status, 2);
+  EXPECT_NE(option.output.find("unknown option '--otu' (did you mean '--out'?)"),
+            std::string::npos)
+      << option.output;
+  const CliRun far = run("campaign x --frobnicate");
+  EXPECT_EQ(far.status, 2);
+  EXPECT_NE(far.output.find("unknown option '--frobnicate'; run 'riskplan campaign --help'"),
+            std::string::npos)
+      << far.output;
+  EXPECT_EQ(run("replay --help").status, 0);
+}
+
 TEST(Cli, ExistingOutputIsNotOverwrittenWithoutForce) {
   const fs::path out = freshDirectory("force");
   fs::create_directories(out);

@@ -1,5 +1,6 @@
 #include "riskplan/core/format.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +26,38 @@ std::string formatMeasure(double value) {
 
 std::string formatPoint(const Eigen::Vector2d& p) {
   return "(" + formatNumber(p.x()) + ", " + formatNumber(p.y()) + ")";
+}
+
+namespace {
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+std::string closestName(const std::string& name, const std::vector<std::string>& candidates) {
+  const std::string* closest = nullptr;
+  std::size_t best = 3;  // within two edits
+  for (const std::string& candidate : candidates) {
+    const std::size_t distance = editDistance(name, candidate);
+    if (distance < best && distance < name.size()) {
+      best = distance;
+      closest = &candidate;
+    }
+  }
+  return closest ? *closest : "";
 }
 
 }  // namespace riskplan

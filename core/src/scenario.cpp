@@ -125,21 +125,6 @@ double cellsToCover(double extent, double resolution) {
   return std::max(1.0, std::ceil(extent / resolution - kCellCountSlack));
 }
 
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
 class Parser;
 
 // A YAML map whose keys were checked against the allowed list; lookups by key name.
@@ -317,16 +302,8 @@ Section::Section(Parser* parser, const YAML::Node& node, std::string path,
     const std::string key_path = childPath(path_, name);
     if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
       std::string message = "unknown key";
-      const std::string* closest = nullptr;
-      std::size_t best = 3;  // suggest only names within two edits
-      for (const std::string& candidate : allowed) {
-        const std::size_t distance = editDistance(name, candidate);
-        if (distance < best && distance < name.size()) {
-          best = distance;
-          closest = &candidate;
-        }
-      }
-      if (closest) message += " (did you mean '" + *closest + "'?)";
+      const std::string closest = closestName(name, allowed);
+      if (!closest.empty()) message += " (did you mean '" + closest + "'?)";
       parser_->failAt(key, key_path, message + "; allowed keys: " + joinNames(allowed));
     }
     if (has(name)) {

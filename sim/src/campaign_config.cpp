@@ -50,21 +50,6 @@ std::string elementPath(const std::string& parent, std::size_t index) {
   return parent + "[" + std::to_string(index) + "]";
 }
 
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
 std::string fingerprint(const std::string& text) {
   std::uint64_t hash = 1469598103934665603ull;  // FNV-1a 64
   for (unsigned char c : text) {
@@ -112,16 +97,8 @@ class Reader {
       const std::string key_path = childPath(path, name);
       if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
         std::string message = "unknown key";
-        const std::string* closest = nullptr;
-        std::size_t best = 3;
-        for (const std::string& candidate : allowed) {
-          const std::size_t distance = editDistance(name, candidate);
-          if (distance < best && distance < name.size()) {
-            best = distance;
-            closest = &candidate;
-          }
-        }
-        if (closest) message += " (did you mean '" + *closest + "'?)";
+        const std::string closest = closestName(name, allowed);
+        if (!closest.empty()) message += " (did you mean '" + closest + "'?)";
         failAt(key, key_path, message + "; allowed keys: " + joinNames(allowed));
       }
       if (values.count(name)) {

@@ -1,8 +1,9 @@
 #pragma once
-// Numbers in messages and files: one formatter for the whole library.
+// Numbers and names in messages and files: one formatter for the whole library.
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace riskplan {
 
@@ -15,5 +16,10 @@ std::string formatMeasure(double value);
 
 // "(x, y)" with formatNumber.
 std::string formatPoint(const Eigen::Vector2d& p);
+
+// Of `candidates`, the one nearest to `name` by edit distance (insertions, deletions,
+// substitutions), if within two edits and fewer than name's length; "" otherwise. For the
+// "did you mean" of unknown keys, subcommands and options.
+std::string closestName(const std::string& name, const std::vector<std::string>& candidates);
 
 }  // namespace riskplan
