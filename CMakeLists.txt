@@ -136,3 +136,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/riskplanConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/riskplanConfigVersion.cmake
               cmake/riskplanOmplTarget.cmake
         DESTINATION ${RISKPLAN_INSTALL_CMAKE_DIR})
+install(FILES LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
