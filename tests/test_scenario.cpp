@@ -202,7 +202,7 @@ TEST(ScenarioGood, FullFixtureReadsEveryKey) {
   EXPECT_EQ(s.risk.cost.gradient_form, RiskGradientForm::kConservative);
   EXPECT_DOUBLE_EQ(s.risk.sigma, 0.05);
 
-  EXPECT_EQ(s.planner.type, PlannerKind::kBitStar);
+  EXPECT_EQ(s.planner.type, PlannerKind::kIgpmp2);
   const Igpmp2Settings& g = s.planner.igpmp2;
   EXPECT_EQ(g.support_states, 80);
   EXPECT_DOUBLE_EQ(g.qc, 2.0);

@@ -965,6 +965,11 @@ void Checker::checkPlanner() const {
               igpmp2.linear_solver == ceres::SPARSE_NORMAL_CHOLESKY,
           g + "linear_solver", "must be dense_qr or sparse_normal_cholesky");
 
+  require(scenario_.planner.type != PlannerKind::kBitStar ||
+              scenario_.robot.type == RobotType::kPoint,
+          "planner.type",
+          "BIT* plans for the point robot only (the robot is " +
+              toString(scenario_.robot.type) + "); use igpmp2");
   const BitStarSettings& bitstar = scenario_.planner.bitstar;
   const std::string b = "planner.bitstar.";
   positive(bitstar.budget_s, b + "budget_s");

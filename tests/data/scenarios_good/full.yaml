@@ -40,7 +40,7 @@ risk:
   gradient: conservative
   sigma: 0.05
 planner:
-  type: bitstar
+  type: igpmp2  # bitstar plans for the point robot only; planner.bitstar is read, not used
   igpmp2:
     support_states: 80
     qc: 2.0
