@@ -359,6 +359,13 @@ TEST_F(CampaignRunTest, ResumedCampaignRunsOnlyMissingRunsAndGivesTheSameRows) {
   EXPECT_EQ(report.skipped, 9);
   EXPECT_EQ(report.run, 3);
   EXPECT_EQ(runs, 3);
+  EXPECT_EQ(report.threads, 2);
+  EXPECT_EQ(report.threads_requested, 2);
+  // summary.md says which plan times this session measured.
+  EXPECT_NE(readFile(resumed.path() / "summary.md")
+                .find("2 worker thread(s) on this machine for the 3 run(s) of this session; the 9 "
+                      "resumed run(s) were timed in the session that ran them"),
+            std::string::npos);
   EXPECT_EQ(deterministicColumns(resumed.path() / "episodes.csv"),
             deterministicColumns(out() / "episodes.csv"));
   EXPECT_EQ(deterministicColumns(resumed.path() / "steps.csv"),
@@ -747,10 +754,22 @@ TEST_F(CampaignFiles, CliRunsACampaignAndRefusesBadInputWithStatus2) {
   EXPECT_NE(ok.output.find("campaign tiny_campaign: 1/1 runs (100 %)"), std::string::npos)
       << ok.output;
   EXPECT_EQ(lines(readFile(out / "episodes.csv")).size(), 2u);
+  // summary.md names the command that made it, options included.
+  EXPECT_NE(readFile(out / "summary.md")
+                .find("Made by `riskplan campaign " + good.string() + " --out " + out.string() +
+                      " --threads 1`"),
+            std::string::npos);
   const CliRun resumed =
       runCli("campaign " + good.string() + " --out " + out.string() + " --no-plots --quiet");
   EXPECT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_EQ(resumed.output, "");
+  // Nothing left to run: the thread count printed is the one used, with the one asked for.
+  const CliRun done = runCli("campaign " + good.string() + " --out " + out.string() +
+                             " --no-plots --threads 2 --episodes 1");
+  EXPECT_EQ(done.status, 0) << done.output;
+  EXPECT_NE(done.output.find("on 1 thread(s) (2 requested, 0 run(s) to do), 1 resumed"),
+            std::string::npos)
+      << done.output;
 
   const fs::path bad = write("bad.yaml", one + "extra_key: 1\n");
   const CliRun refused = runCli("campaign " + bad.string() + " --out " + out.string());

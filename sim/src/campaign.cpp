@@ -537,9 +537,11 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
   CampaignRunReport report;
   report.total = config.episodes * static_cast<int>(config.variants.size());
   report.skipped = report.total - static_cast<int>(pending.size());
-  int threads =
-      options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min(threads, std::max(1, static_cast<int>(pending.size()))));
+  report.threads_requested = std::max(
+      1, options.threads > 0 ? options.threads
+                             : static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads =
+      std::min(report.threads_requested, std::max(1, static_cast<int>(pending.size())));
   report.threads = threads;
 
   std::ofstream episodes_out(episodes_path, std::ios::app);
@@ -656,14 +658,22 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
   md << config.episodes << " episodes × " << config.variants.size() << " variants; base scenario `"
      << config.base_scenario_path << "` (" << toString(config.base.robot.type)
      << " robot), α = " << shortNumber(config.base.risk.cost.alpha) << ", seed " << config.seed
-     << ". Made by `riskplan campaign " << config.file << " --out " << options.out_dir
+     << ". Made by `"
+     << (options.command.empty()
+             ? "riskplan campaign " + config.file + " --out " + options.out_dir
+             : options.command)
      << "` (riskplan " << versionString() << ").\n\n";
   md << summaryMarkdown(config, report.summary);
   md << "\nsuccess: goal reached, no collision and max g ≤ α. Rates of collision and of max g > α, "
         "and the exposure statistics, are over the runs that ran; length / oracle is the mean "
         "over episodes in which both reached the goal. Plan times are wall clock (every "
         "planning call, the first plan included), measured with "
-     << threads << " thread(s) on this machine.\n";
+     << threads << " worker thread(s) on this machine";
+  if (report.skipped > 0) {
+    md << " for the " << pending.size() << " run(s) of this session; the " << report.skipped
+       << " resumed run(s) were timed in the session that ran them";
+  }
+  md << ".\n";
   writeFileAtomic(dir / kSummaryMd, md.str());
   writeFileAtomic(dir / kSummaryCsv, summaryCsv(report.summary));
   report.rows = std::move(rows);
@@ -763,6 +773,9 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
   run.out_dir = options.out_dir;
   run.threads = options.threads;
   run.force = options.force;
+  run.command = "riskplan campaign " + options.config_path + " --out " + options.out_dir;
+  if (options.episodes) run.command += " --episodes " + std::to_string(*options.episodes);
+  if (options.threads > 0) run.command += " --threads " + std::to_string(options.threads);
   std::optional<DirectoryLock> lock;
   ProgressPrinter printer(err, options.tty, config.name);
   if (!options.quiet) run.progress = [&printer](const CampaignProgress& p) { printer(p); };
@@ -830,6 +843,10 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
     out << summaryMarkdown(config, report.summary);
     out << report.run << " runs in " << std::fixed << std::setprecision(1) << report.wall_time_s
         << " s on " << report.threads << " thread(s)";
+    if (report.threads < report.threads_requested) {
+      out << " (" << report.threads_requested << " requested, " << report.run
+          << " run(s) to do)";
+    }
     if (report.skipped) out << ", " << report.skipped << " resumed";
     out << "; outputs in " << options.out_dir << " (summary.md, summary.csv, episodes.csv, "
         << "steps.csv" << (options.plots ? ", figures/" : "") << ")\n";

@@ -364,6 +364,9 @@ struct CampaignRunOptions {
   std::string out_dir;
   int threads = 0;     // 0: std::thread::hardware_concurrency()
   bool force = false;  // clear earlier results in out_dir instead of resuming them
+  // The command that reproduces the run, for summary.md ("" writes `riskplan campaign FILE
+  // --out DIR`); the CLI passes the one it ran, --episodes and --threads included.
+  std::string command;
   // Hold an flock on out_dir/campaign.lock while running (the CLI takes it itself, to cover
   // the plotting as well).
   bool lock = true;
@@ -377,7 +380,8 @@ struct CampaignRunReport {
   int skipped = 0;  // resumed: not run again
   int run = 0;      // run in this call
   int errors = 0;   // rows (all, not only this call's) whose episode could not run
-  int threads = 0;
+  int threads = 0;            // worker threads used: the request, capped at the pending runs
+  int threads_requested = 0;  // what was asked (0 resolved to the core count)
   double wall_time_s = 0.0;
   std::vector<CampaignEpisodeRow> rows;  // every finished row, sorted by (episode, variant)
   std::vector<VariantSummary> summary;
