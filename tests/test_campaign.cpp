@@ -634,6 +634,18 @@ TEST_F(CampaignFiles, SummaryCountsRatesAgainstTheOracle) {
   const std::vector<VariantSummary> summary = summarizeCampaign(config, rows, steps);
   ASSERT_EQ(summary.size(), 3u);
   const VariantSummary& cvar = summary[0];
+  // 1 success in 2 runs, 1 exceedance in 2: Wilson [0.095, 0.905] for both.
+  EXPECT_NEAR(cvar.success_interval.low, 0.0945, 1e-4);
+  EXPECT_NEAR(cvar.success_interval.high, 0.9055, 1e-4);
+  EXPECT_NEAR(cvar.exceed_alpha_interval.low, 0.0945, 1e-4);
+  // Paired: episode 1 is the oracle's success and cvar's exceedance; bitstar ran episode 0 only.
+  const std::string paired = pairedMarkdown(config, rows);
+  EXPECT_NE(paired.find("| cvar | bitstar | 1 | 1 | 0 | 1.000 | 0 | 0 | 1.000 |"),
+            std::string::npos)
+      << paired;
+  EXPECT_NE(paired.find("| cvar | oracle | 2 | 0 | 1 | 1.000 | 1 | 0 | 1.000 |"),
+            std::string::npos)
+      << paired;
   EXPECT_EQ(cvar.episodes, 2);
   EXPECT_NEAR(cvar.success_rate, 0.5, kTolerance);
   EXPECT_NEAR(cvar.collision_rate, 0.5, kTolerance);
@@ -658,6 +670,21 @@ TEST_F(CampaignFiles, SummaryCountsRatesAgainstTheOracle) {
   EXPECT_NE(summaryMarkdown(config, summary).find("| infeasible | time limit |"), std::string::npos);
   EXPECT_TRUE(std::isnan(rows[4].path_length_ratio));
   EXPECT_NEAR(rows[0].path_length_ratio, 1.2, kTolerance);
+}
+
+TEST(CampaignStatistics, WilsonIntervalsAndTheExactMcNemarTest) {
+  // Reference values of the 95 % Wilson score interval.
+  EXPECT_NEAR(wilsonInterval(0, 20).low, 0.0, 1e-12);
+  EXPECT_NEAR(wilsonInterval(0, 20).high, 0.1611, 1e-4);
+  EXPECT_NEAR(wilsonInterval(3, 20).low, 0.0524, 1e-4);
+  EXPECT_NEAR(wilsonInterval(3, 20).high, 0.3604, 1e-4);
+  EXPECT_NEAR(wilsonInterval(20, 20).high, 1.0, 1e-12);
+  EXPECT_TRUE(std::isnan(wilsonInterval(0, 0).low));
+  // Exact sign test: 5 to 0 gives 2/32; 6 to 1 gives 2·8/128; a tie or no pairs gives 1.
+  EXPECT_NEAR(mcnemarExactP(5, 0), 0.0625, 1e-12);
+  EXPECT_NEAR(mcnemarExactP(1, 6), 0.125, 1e-12);
+  EXPECT_NEAR(mcnemarExactP(3, 3), 1.0, 1e-12);
+  EXPECT_NEAR(mcnemarExactP(0, 0), 1.0, 1e-12);
 }
 
 // ---- strict parsing ----

@@ -119,6 +119,15 @@ std::string percent(double rate) {
   return buffer;
 }
 
+// "15 % [5–36]": the rate and its 95 % interval, in percent.
+std::string percentWithInterval(double rate, const RateInterval& interval) {
+  if (!std::isfinite(rate) || !std::isfinite(interval.low)) return percent(rate);
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.0f %% [%.0f–%.0f]", 100.0 * rate,
+                100.0 * interval.low, 100.0 * interval.high);
+  return buffer;
+}
+
 std::string csvNumber(double value) {
   if (!std::isfinite(value)) return "";
   char buffer[32];
@@ -314,6 +323,32 @@ std::string formatDuration(double seconds) {
 
 }  // namespace
 
+RateInterval wilsonInterval(int k, int n) {
+  RateInterval interval;
+  if (n <= 0) return interval;
+  const double z = 1.959963984540054;  // the 97.5 % normal quantile
+  const double p = static_cast<double>(k) / n;
+  const double z2n = z * z / n;
+  const double centre = (p + 0.5 * z2n) / (1.0 + z2n);
+  const double half = z * std::sqrt(p * (1.0 - p) / n + 0.25 * z2n / n) / (1.0 + z2n);
+  interval.low = std::max(0.0, centre - half);
+  interval.high = std::min(1.0, centre + half);
+  return interval;
+}
+
+double mcnemarExactP(int b, int c) {
+  const int n = b + c;
+  if (n <= 0) return 1.0;
+  // P(X ≤ m) by summing C(n, i) / 2ⁿ in logs, exact enough for campaign sizes.
+  const int m = std::min(b, c);
+  double tail = 0.0;
+  for (int i = 0; i <= m; ++i) {
+    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) -
+                     n * std::log(2.0));
+  }
+  return std::min(1.0, 2.0 * tail);
+}
+
 std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
                                               std::vector<CampaignEpisodeRow>& rows,
                                               const std::vector<CampaignStepRow>& steps) {
@@ -370,6 +405,9 @@ std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
     s.time_limit_rate = s.episodes ? static_cast<double>(time_limit) / s.episodes : nan;
     s.collision_rate = ran ? static_cast<double>(collision) / ran : nan;
     s.exceed_alpha_rate = ran ? static_cast<double>(exceed) / ran : nan;
+    s.success_interval = wilsonInterval(success, s.episodes);
+    s.collision_interval = wilsonInterval(collision, ran);
+    s.exceed_alpha_interval = wilsonInterval(exceed, ran);
     s.max_hazard_mean = mean(max_hazard);
     s.max_hazard_p95 = percentile(max_hazard, 0.95, kNan);
     s.integrated_hazard_mean = mean(integrated);
@@ -401,15 +439,54 @@ std::string summaryMarkdown(const CampaignConfig& config,
   for (const VariantSummary& s : summary) {
     md << "| " << s.variant << " | " << s.planner << " | " << s.setting << " | " << s.episodes;
     if (s.errors) md << " (" << s.errors << " failed to run)";
-    md << " | " << percent(s.success_rate) << " | " << percent(s.goal_rate) << " | "
-       << percent(s.infeasible_rate) << " | " << percent(s.time_limit_rate) << " | "
-       << percent(s.collision_rate) << " | "
-       << percent(s.exceed_alpha_rate) << " | " << fixed(s.max_hazard_mean, 1) << " | "
+    md << " | " << percentWithInterval(s.success_rate, s.success_interval) << " | "
+       << percent(s.goal_rate) << " | " << percent(s.infeasible_rate) << " | "
+       << percent(s.time_limit_rate) << " | "
+       << percentWithInterval(s.collision_rate, s.collision_interval) << " | "
+       << percentWithInterval(s.exceed_alpha_rate, s.exceed_alpha_interval) << " | "
+       << fixed(s.max_hazard_mean, 1) << " | "
        << fixed(s.max_hazard_p95, 1) << " | " << fixed(s.integrated_hazard_mean, 1) << " | "
        << (oracle >= 0 ? fixed(s.length_ratio_mean, 3) : "–") << " | "
        << (oracle >= 0 ? fixed(s.length_ratio_median, 3) : "–") << " | " << fixed(s.replans_mean, 1)
        << " | " << fixed(s.plan_time_median_ms, 1) << " | " << fixed(s.plan_time_p95_ms, 1)
        << " |\n";
+  }
+  return md.str();
+}
+
+std::string pairedMarkdown(const CampaignConfig& config,
+                           const std::vector<CampaignEpisodeRow>& rows) {
+  // episode → variant index → row, for rows that ran.
+  std::map<int, std::map<std::size_t, const CampaignEpisodeRow*>> by_episode;
+  for (const CampaignEpisodeRow& row : rows) {
+    if (!row.error.empty() || row.episode >= config.episodes) continue;
+    for (std::size_t v = 0; v < config.variants.size(); ++v) {
+      if (config.variants[v].name == row.variant) by_episode[row.episode][v] = &row;
+    }
+  }
+  std::ostringstream md;
+  md << "| A | B | episodes both ran | success: A not B | B not A | McNemar p | "
+        "max g > α: A not B | B not A | McNemar p |\n";
+  md << "|---|---|--:|--:|--:|--:|--:|--:|--:|\n";
+  for (std::size_t a = 0; a < config.variants.size(); ++a) {
+    for (std::size_t b = a + 1; b < config.variants.size(); ++b) {
+      int both = 0, success_a = 0, success_b = 0, exceed_a = 0, exceed_b = 0;
+      for (const auto& [episode, runs] : by_episode) {
+        const auto ia = runs.find(a), ib = runs.find(b);
+        if (ia == runs.end() || ib == runs.end()) continue;
+        ++both;
+        const CampaignEpisodeRow& ra = *ia->second;
+        const CampaignEpisodeRow& rb = *ib->second;
+        success_a += ra.success && !rb.success;
+        success_b += rb.success && !ra.success;
+        exceed_a += ra.exceeded_alpha && !rb.exceeded_alpha;
+        exceed_b += rb.exceeded_alpha && !ra.exceeded_alpha;
+      }
+      md << "| " << config.variants[a].name << " | " << config.variants[b].name << " | " << both
+         << " | " << success_a << " | " << success_b << " | "
+         << fixed(mcnemarExactP(success_a, success_b), 3) << " | " << exceed_a << " | "
+         << exceed_b << " | " << fixed(mcnemarExactP(exceed_a, exceed_b), 3) << " |\n";
+    }
   }
   return md.str();
 }
@@ -420,7 +497,8 @@ std::string summaryCsv(const std::vector<VariantSummary>& summary) {
          "time_limit_rate,collision_rate,"
          "exceed_alpha_rate,max_hazard_mean,max_hazard_p95,integrated_hazard_mean,"
          "ratio_episodes,length_ratio_mean,length_ratio_median,replans_mean,"
-         "plan_time_median_ms,plan_time_p95_ms\n";
+         "plan_time_median_ms,plan_time_p95_ms,success_low,success_high,collision_low,"
+         "collision_high,exceed_alpha_low,exceed_alpha_high\n";
   for (const VariantSummary& s : summary) {
     std::string setting = s.setting;
     std::replace(setting.begin(), setting.end(), ',', ';');
@@ -432,7 +510,12 @@ std::string summaryCsv(const std::vector<VariantSummary>& summary) {
         << csvNumber(s.integrated_hazard_mean) << ',' << s.ratio_episodes << ','
         << csvNumber(s.length_ratio_mean) << ',' << csvNumber(s.length_ratio_median) << ','
         << csvNumber(s.replans_mean) << ',' << csvNumber(s.plan_time_median_ms) << ','
-        << csvNumber(s.plan_time_p95_ms) << '\n';
+        << csvNumber(s.plan_time_p95_ms);
+    for (const RateInterval* interval :
+         {&s.success_interval, &s.collision_interval, &s.exceed_alpha_interval}) {
+      csv << ',' << csvNumber(interval->low) << ',' << csvNumber(interval->high);
+    }
+    csv << '\n';
   }
   return csv.str();
 }
@@ -666,7 +749,8 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
   md << summaryMarkdown(config, report.summary);
   md << "\nsuccess: goal reached, no collision and max g ≤ α. Rates of collision and of max g > α, "
         "and the exposure statistics, are over the runs that ran; length / oracle is the mean "
-        "over episodes in which both reached the goal. Plan times are wall clock (every "
+        "over episodes in which both reached the goal. Brackets: 95 % Wilson intervals. "
+        "Plan times are wall clock (every "
         "planning call, the first plan included), measured with "
      << threads << " worker thread(s) on this machine";
   if (report.skipped > 0) {
@@ -674,6 +758,12 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
        << " resumed run(s) were timed in the session that ran them";
   }
   md << ".\n";
+  if (config.variants.size() > 1) {
+    md << "\n## Paired, episode by episode\n\nIn how many episodes one variant succeeded "
+          "(or exceeded α) and the other did not; McNemar p: the exact two-sided sign test of "
+          "that split (small p: the difference is unlikely to be chance).\n\n"
+       << pairedMarkdown(config, rows);
+  }
   writeFileAtomic(dir / kSummaryMd, md.str());
   writeFileAtomic(dir / kSummaryCsv, summaryCsv(report.summary));
   report.rows = std::move(rows);

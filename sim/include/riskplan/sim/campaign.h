@@ -305,6 +305,15 @@ struct CampaignRun {
 };
 CampaignRun runCampaignEpisode(const CampaignConfig& config, int episode, std::size_t variant);
 
+// The 95 % Wilson score interval of a rate of k in n (docs/campaigns.md#summary-per-variant):
+// unlike the normal approximation it stays inside [0, 1] and does not shrink to a point at
+// k = 0 or k = n (0 of 20 gives [0, 0.161]). NaN bounds for n = 0.
+struct RateInterval {
+  double low = std::numeric_limits<double>::quiet_NaN();
+  double high = std::numeric_limits<double>::quiet_NaN();
+};
+RateInterval wilsonInterval(int k, int n);
+
 struct VariantSummary {
   std::string variant;
   std::string planner;
@@ -317,6 +326,7 @@ struct VariantSummary {
   double time_limit_rate = 0.0;  // missions ended by the mission time limit, of all episodes
   double collision_rate = 0.0;
   double exceed_alpha_rate = 0.0;
+  RateInterval success_interval, collision_interval, exceed_alpha_interval;  // 95 % Wilson
   double max_hazard_mean = 0.0;
   double max_hazard_p95 = 0.0;
   double integrated_hazard_mean = 0.0;
@@ -338,6 +348,16 @@ std::vector<VariantSummary> summarizeCampaign(const CampaignConfig& config,
 
 std::string summaryMarkdown(const CampaignConfig& config,
                             const std::vector<VariantSummary>& summary);
+
+// Paired comparison of every two variants over the episodes both ran (summary.md): in how
+// many one succeeded and the other did not (and the exact two-sided McNemar p of that split),
+// and the same for max g > α. Rows as summarizeCampaign leaves them.
+std::string pairedMarkdown(const CampaignConfig& config,
+                           const std::vector<CampaignEpisodeRow>& rows);
+
+// Exact two-sided McNemar (sign) test of b discordant pairs one way against c the other:
+// min(1, 2 P(X ≤ min(b, c))), X ~ Binomial(b + c, 1/2); 1 when b + c = 0.
+double mcnemarExactP(int b, int c);
 std::string summaryCsv(const std::vector<VariantSummary>& summary);
 
 // ----------------------------------------------------------------------------------------
