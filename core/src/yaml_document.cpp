@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/eventhandler.h>
 
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace riskplan {
@@ -64,6 +66,67 @@ std::string describe(const YAML::Node& node) {
       break;
   }
   return "an undefined value";
+}
+
+std::string childPath(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+std::string elementPath(const std::string& parent, std::size_t index) {
+  return parent + "[" + std::to_string(index) + "]";
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+  return out;
+}
+
+std::string scalarValue(const YAML::Node& node, double* out) {
+  double value = 0.0;
+  if (!node.IsScalar() || isQuoted(node) || !YAML::convert<double>::decode(node, value)) {
+    return "expected a number, got " + describe(node);
+  }
+  if (!std::isfinite(value)) return "must be a finite number, got " + node.Scalar();
+  *out = value;
+  return "";
+}
+
+std::string scalarValue(const YAML::Node& node, int* out) {
+  long long value = 0;
+  if (!node.IsScalar() || isQuoted(node) || !YAML::convert<long long>::decode(node, value)) {
+    return "expected an integer, got " + describe(node);
+  }
+  if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max()) {
+    return "integer out of range, got " + node.Scalar();
+  }
+  *out = static_cast<int>(value);
+  return "";
+}
+
+std::string scalarValue(const YAML::Node& node, std::uint64_t* out) {
+  unsigned long long value = 0;
+  if (!node.IsScalar() || isQuoted(node) ||
+      !YAML::convert<unsigned long long>::decode(node, value)) {
+    return "expected an integer in [0, 2^64 - 1], got " + describe(node);
+  }
+  *out = static_cast<std::uint64_t>(value);
+  return "";
+}
+
+std::string scalarValue(const YAML::Node& node, bool* out) {
+  bool value = false;
+  if (!node.IsScalar() || isQuoted(node) || !YAML::convert<bool>::decode(node, value)) {
+    return "expected true or false, got " + describe(node);
+  }
+  *out = value;
+  return "";
+}
+
+std::string scalarValue(const YAML::Node& node, std::string* out) {
+  if (!node.IsScalar()) return "expected a string, got " + describe(node);
+  *out = node.Scalar();
+  return "";
 }
 
 YAML::Node loadOneYamlDocument(const std::string& path, const std::string& text,

@@ -36,20 +36,6 @@ constexpr int kMaxEpisodes = 1000000;
 constexpr int kMaxSources = 50;
 constexpr const char* kTowardsGoal = "towards_goal";
 
-std::string joinNames(const std::vector<std::string>& names) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
-  return out;
-}
-
-std::string childPath(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
-}
-
-std::string elementPath(const std::string& parent, std::size_t index) {
-  return parent + "[" + std::to_string(index) + "]";
-}
-
 std::string fingerprint(const std::string& text) {
   std::uint64_t hash = 1469598103934665603ull;  // FNV-1a 64
   for (unsigned char c : text) {
@@ -112,40 +98,11 @@ class Reader {
     return values;
   }
 
-  void parse(const YAML::Node& node, const std::string& path, double* out) const {
-    double value = 0.0;
-    if (!node.IsScalar() || isQuoted(node) || !YAML::convert<double>::decode(node, value)) {
-      fail(path, "expected a number, got " + describe(node));
-    }
-    if (!std::isfinite(value)) fail(path, "must be a finite number, got " + node.Scalar());
-    *out = value;
-  }
-  void parse(const YAML::Node& node, const std::string& path, int* out) const {
-    long long value = 0;
-    if (!node.IsScalar() || isQuoted(node) || !YAML::convert<long long>::decode(node, value)) {
-      fail(path, "expected an integer, got " + describe(node));
-    }
-    if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max()) {
-      fail(path, "integer out of range, got " + node.Scalar());
-    }
-    *out = static_cast<int>(value);
-  }
-  void parse(const YAML::Node& node, const std::string& path, std::uint64_t* out) const {
-    unsigned long long value = 0;
-    if (!node.IsScalar() || isQuoted(node) ||
-        !YAML::convert<unsigned long long>::decode(node, value)) {
-      fail(path, "expected an integer in [0, 2^64 - 1], got " + describe(node));
-    }
-    *out = static_cast<std::uint64_t>(value);
-  }
-  void parse(const YAML::Node& node, const std::string& path, bool* out) const {
-    if (!node.IsScalar() || isQuoted(node) || !YAML::convert<bool>::decode(node, *out)) {
-      fail(path, "expected true or false, got " + describe(node));
-    }
-  }
-  void parse(const YAML::Node& node, const std::string& path, std::string* out) const {
-    if (!node.IsScalar()) fail(path, "expected a string, got " + describe(node));
-    *out = node.Scalar();
+  // A scalar of the key's type (yaml_document.h: scalarValue), or the key's error.
+  template <typename T>
+  void parse(const YAML::Node& node, const std::string& path, T* out) const {
+    const std::string error = scalarValue(node, out);
+    if (!error.empty()) fail(path, error);
   }
   void parse(const YAML::Node& node, const std::string& path, Eigen::Vector2d* out) {
     if (!node.IsSequence() || node.size() != 2) {

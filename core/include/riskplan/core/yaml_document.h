@@ -5,7 +5,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "riskplan/core/scenario.h"
 
@@ -20,6 +22,22 @@ std::string describe(const YAML::Node& node);
 
 // Whether a scalar was written in quotes ("3" is a string, 3 a number).
 bool isQuoted(const YAML::Node& node);
+
+// Key paths in messages: "risk" + "beta" → "risk.beta", "map.circles" + 2 → "map.circles[2]".
+std::string childPath(const std::string& parent, const std::string& key);
+std::string elementPath(const std::string& parent, std::size_t index);
+
+// "a, b, c".
+std::string joinNames(const std::vector<std::string>& names);
+
+// A scalar as the loaders read it: strictly typed — a quoted "3" is a string, not a number —
+// numbers finite, integers within their type. Each returns "" and sets *out, or returns the
+// message for the key ("expected a number, got the string '3'") and leaves *out alone.
+std::string scalarValue(const YAML::Node& node, double* out);
+std::string scalarValue(const YAML::Node& node, int* out);
+std::string scalarValue(const YAML::Node& node, std::uint64_t* out);
+std::string scalarValue(const YAML::Node& node, bool* out);
+std::string scalarValue(const YAML::Node& node, std::string* out);
 
 // The one document of `text`, read from `path`. Throws ScenarioError at the line and column
 // for a YAML syntax error, for an empty file ("the file is empty: a <kind> needs <needs>") and
