@@ -109,6 +109,10 @@ int main(int argc, char** argv) {
   std::string validate_path;
   CLI::App* validate_cmd = app.add_subcommand("validate", "check a scenario file without running it");
   validate_cmd->add_option("scenario", validate_path, "scenario YAML file")->required();
+  bool explain = false;
+  validate_cmd->add_flag("--explain", explain,
+                         "also print where each hazard peak is, the prior risk of unexplored "
+                         "space against alpha, and the grid and run sizes");
 
   riskplan::CampaignCommandOptions campaign;
   const char* campaign_script = std::getenv("RISKPLAN_CAMPAIGN_PLOT_SCRIPT");
@@ -154,5 +158,5 @@ int main(int argc, char** argv) {
     campaign.tty = isatty(STDERR_FILENO) != 0;
     return riskplan::campaignCommand(campaign, std::cout, std::cerr);
   }
-  return riskplan::validateCommand(validate_path, std::cout, std::cerr);
+  return riskplan::validateCommand(validate_path, std::cout, std::cerr, explain);
 }

@@ -114,6 +114,21 @@ TEST(Cli, UsageErrorsExitWith2) {
   EXPECT_EQ(run("--version").status, 0);
 }
 
+TEST(Cli, ValidateExplainSaysWhereEachPeakIsAndWhatUnexploredSpaceIsWorth) {
+  const std::string car = (kSource / "data" / "scenarios" / "experiment2_car.yaml").string();
+  const CliRun explained = run("validate --explain '" + car + "'");
+  EXPECT_EQ(explained.status, 0) << explained.output;
+  // The source's centre is (5, 5.8); orbit_radius 1.5 at phase 0 puts the peak 1.5 m above.
+  EXPECT_NE(explained.output.find("hazard.sources[0]: peak 100 at (5, 7.3) (centre (5, 5.8)"),
+            std::string::npos)
+      << explained.output;
+  // CVaR at beta 0.2 of N(0, 45): 6.708 · 1.3998 = 9.39, under alpha = 10.
+  EXPECT_NE(explained.output.find("(r_beta of N(0, 45)) 9.39, 0.61 under alpha"),
+            std::string::npos)
+      << explained.output;
+  EXPECT_EQ(run("validate '" + car + "'").output.find("peak"), std::string::npos);
+}
+
 TEST(Cli, AMistypedSubcommandOrOptionIsNamedWithTheNearestValidOne) {
   const CliRun subcommand = run("repaly '" + kScenario + "' --out x");
   EXPECT_EQ(subcommand.status, 2);

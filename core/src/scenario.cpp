@@ -1065,6 +1065,52 @@ std::vector<std::string> scenarioWarnings(const Scenario& s) {
   return warnings;
 }
 
+std::vector<std::string> scenarioExplanation(const Scenario& s) {
+  std::vector<std::string> lines;
+  const Eigen::Vector2d extent = s.world.bounds.max - s.world.bounds.min;
+  const double cells_x = cellsToCover(extent.x(), s.world.resolution);
+  const double cells_y = cellsToCover(extent.y(), s.world.resolution);
+  lines.push_back("world: " + formatPoint(s.world.bounds.min) + " to " +
+                  formatPoint(s.world.bounds.max) + " m; " +
+                  (s.map.map_server.empty()
+                       ? std::to_string(s.map.obstacles.circles.size() +
+                                        s.map.obstacles.rectangles.size() +
+                                        s.map.obstacles.polygons.size()) +
+                             " obstacle primitive(s) rasterised on a " + formatCount(cells_x) +
+                             " x " + formatCount(cells_y) + " grid at " +
+                             formatNumber(s.world.resolution) + " m"
+                       : "map_server map " + s.map.map_server + " (" +
+                             std::to_string(s.map.grid.width()) + " x " +
+                             std::to_string(s.map.grid.height()) + " cells)"));
+  lines.push_back("robot: " + toString(s.robot.type) + ", start " + formatPoint(s.start.position) +
+                  ", goal " + formatPoint(s.goal.position) + ", straight line " +
+                  formatMeasure((s.goal.position - s.start.position).norm()) + " m");
+  lines.push_back("hazard: " + std::to_string(s.hazard_sources.size()) + " source(s)");
+  for (std::size_t i = 0; i < s.hazard_sources.size(); ++i) {
+    const HazardSource& h = s.hazard_sources[i];
+    lines.push_back("  hazard.sources[" + std::to_string(i) + "]: peak " + formatNumber(h.gain) +
+                    " at " + formatPoint(h.peak()) + " (centre " + formatPoint(h.centre) +
+                    " moved " + formatNumber(h.orbit_radius) + " m by orbit_radius at phase " +
+                    formatNumber(h.phase) + "), widths " + formatNumber(h.width_x) + " x " +
+                    formatNumber(h.width_y) + " m");
+  }
+  const double prior = RiskMetric(s.risk.cost.metric, s.risk.cost.beta)
+                           .value(0.0, std::sqrt(s.gp.hyperparameters.signal_variance));
+  const double alpha = s.risk.cost.alpha;
+  lines.push_back(
+      "risk: alpha " + formatNumber(alpha) + "; prior risk of unexplored space (r_beta of N(0, " +
+      formatNumber(s.gp.hyperparameters.signal_variance) + ")) " + formatMeasure(prior) +
+      (prior > alpha ? ", above alpha: unexplored space counts as unsafe"
+                     : ", " + formatMeasure(alpha - prior) + " under alpha: unexplored space "
+                                                             "counts as safe until sensed"));
+  const RunEstimate e = estimateRun(s);
+  lines.push_back("run: " + formatCount(e.steps) + " planning steps over " +
+                  formatMeasure(e.mission_time_s) + " s and about " + formatCount(e.gp_samples) +
+                  " GP samples along the straight line (sensor.spacing " +
+                  formatNumber(s.sensor.spacing) + " m); a detour adds steps and samples");
+  return lines;
+}
+
 World buildWorld(const Scenario& scenario) {
   const ScenarioWorld& w = scenario.world;
   OccupancyGrid grid = scenario.map.grid;

@@ -165,12 +165,16 @@ Scenario campaignEpisodeScenario(const std::string& path, int episode,
 
 }  // namespace
 
-int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err) {
+int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err,
+                    bool explain) {
   try {
     const Scenario scenario = loadChecked(scenario_path, err);
     out << scenario_path << ": ok (" << scenario.name << ", "
         << (scenario.planner.type == PlannerKind::kIgpmp2 ? "igpmp2" : "bitstar") << ", "
         << toString(scenario.robot.type) << " robot)\n";
+    if (explain) {
+      for (const std::string& line : scenarioExplanation(scenario)) out << "  " << line << "\n";
+    }
     return 0;
   } catch (const ScenarioError& e) {
     err << e.what() << "\n";

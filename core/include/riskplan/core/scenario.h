@@ -201,6 +201,12 @@ void checkScenarioValues(const Scenario& scenario);
 // "file:line:col: key.path: warning: message". Empty for the shipped scenarios.
 std::vector<std::string> scenarioWarnings(const Scenario& scenario);
 
+// What the file amounts to, for `riskplan validate --explain`: one line each for the world and
+// its grid, every hazard source's peak (its centre moved by orbit_radius at its phase — the
+// centre is not where the peak is), the prior risk of unexplored space against α, and the
+// run's estimated sizes (steps, GP samples).
+std::vector<std::string> scenarioExplanation(const Scenario& scenario);
+
 // World of the scenario: the map_server grid, or the primitives rasterised over the bounds
 // at world.resolution (a cell is occupied when its centre is inside a primitive); the SDF is
 // built from that grid; bounds are the scenario's.

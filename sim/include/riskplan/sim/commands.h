@@ -30,6 +30,8 @@ struct ReplayCommandOptions {
 int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::ostream& err);
 
 // Parses and checks the scenario, builds its world and checks start and goal; runs nothing.
-int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err);
+// explain: also print what the file amounts to (scenarioExplanation).
+int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err,
+                    bool explain = false);
 
 }  // namespace riskplan
