@@ -21,3 +21,22 @@ set_tests_properties(plot_run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # Includes point down core -> gp -> factors -> optim -> sim -> apps (docs/architecture.md).
 add_test(NAME include_order
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_includes.py ${PROJECT_SOURCE_DIR})
+
+# The "load, run, print" program of docs/architecture.md, extracted from the document at
+# configure time, so the snippet users copy is the one that compiles and runs.
+file(READ ${PROJECT_SOURCE_DIR}/docs/architecture.md architecture_doc)
+string(REGEX MATCH "<!-- snippet: load_run_print -->\n```cpp\n(.*)\n```\n\nLink it" snippet_match
+       "${architecture_doc}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "docs/architecture.md: the load_run_print snippet is missing")
+endif()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/docs_snippet_load_run_print.cpp "${CMAKE_MATCH_1}\n")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/docs/architecture.md)
+add_executable(docs_snippet_load_run_print
+               ${CMAKE_CURRENT_BINARY_DIR}/docs_snippet_load_run_print.cpp)
+target_link_libraries(docs_snippet_load_run_print PRIVATE riskplan::riskplan)
+add_test(NAME docs_snippet_load_run_print
+         COMMAND docs_snippet_load_run_print ${PROJECT_SOURCE_DIR}/data/scenarios/source_on_line.yaml)
+# Its exit status is the outcome: 0 only for goal reached, no collision and max g ≤ α.
+set_tests_properties(docs_snippet_load_run_print PROPERTIES TIMEOUT 300)
