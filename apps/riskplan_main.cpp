@@ -126,8 +126,16 @@ int main(int argc, char** argv) {
       "campaign", "run a campaign file's randomised episodes for every planner variant");
   campaign_cmd->add_option("config", campaign.config_path, "campaign YAML file")->required();
   campaign_cmd->add_option("--out", campaign.out_dir, "output directory (resumed if it holds "
-                                                      "an earlier run of the same campaign)")
-      ->required();
+                                                      "an earlier run of the same campaign)");
+  int export_episode = 0;
+  std::string export_variant;
+  CLI::Option* export_option = campaign_cmd->add_option(
+      "--export", export_episode,
+      "write this episode (0-based) as a scenario file to stdout, and run nothing");
+  campaign_cmd->add_option("--variant", export_variant, "with --export: the variant it runs as")
+      ->needs(export_option);
+  export_option->needs(campaign_cmd->get_option("--variant"));
+  export_option->excludes(campaign_cmd->get_option("--out"));
   campaign_cmd->add_option("--threads", campaign.threads, "worker threads (0: one per core)");
   campaign_cmd->add_option("--episodes", campaign_episodes, "run this many episodes instead of "
                                                             "the file's count");
@@ -153,6 +161,14 @@ int main(int argc, char** argv) {
     return riskplan::replayCommand(replay, std::cout, std::cerr);
   }
   if (*campaign_cmd) {
+    if (campaign_cmd->count("--export")) {
+      return riskplan::exportEpisodeCommand(campaign.config_path, export_episode, export_variant,
+                                            std::cout, std::cerr);
+    }
+    if (campaign.out_dir.empty()) {
+      std::cerr << "--out is required\nRun with --help for more information.\n";
+      return 2;
+    }
     campaign.plots = !campaign_no_plots;
     if (campaign_cmd->count("--episodes")) campaign.episodes = campaign_episodes;
     campaign.tty = isatty(STDERR_FILENO) != 0;

@@ -814,5 +814,27 @@ TEST_F(CampaignFiles, CliRunsACampaignAndRefusesBadInputWithStatus2) {
             2);
 }
 
+TEST_F(CampaignFiles, AnExportedEpisodeReplaysToTheSameMetricsAsTheCampaignEpisode) {
+  const fs::path campaign = write("c.yaml", campaignText(2, 3));
+  const fs::path exported = dir_.path() / "episode1.yaml";
+  const CliRun exporting = runCli("campaign " + campaign.string() +
+                                  " --export 1 --variant cvar > " + exported.string());
+  ASSERT_EQ(exporting.status, 0) << exporting.output;
+  const fs::path from_file = dir_.path() / "from_file", from_campaign = dir_.path() / "from_campaign";
+  const CliRun a = runCli("replay " + exported.string() + " --out " + from_file.string() +
+                          " --quiet --no-plots");
+  const CliRun b = runCli("replay " + campaign.string() + " --episode 1 --variant cvar --out " +
+                          from_campaign.string() + " --quiet --no-plots");
+  ASSERT_NE(a.status, 2) << a.output;
+  EXPECT_EQ(a.status, b.status) << a.output << b.output;
+  EXPECT_EQ(readFile(from_file / "metrics.json"), readFile(from_campaign / "metrics.json"));
+  // Bad requests: no such variant, the oracle, an episode out of range, --export with --out.
+  EXPECT_EQ(runCli("campaign " + campaign.string() + " --export 1 --variant nope").status, 2);
+  EXPECT_EQ(runCli("campaign " + campaign.string() + " --export 1 --variant oracle").status, 2);
+  EXPECT_EQ(runCli("campaign " + campaign.string() + " --export 7 --variant cvar").status, 2);
+  EXPECT_EQ(runCli("campaign " + campaign.string() + " --export 1 --variant cvar --out x").status,
+            2);
+}
+
 }  // namespace
 }  // namespace riskplan

@@ -237,6 +237,47 @@ TEST(ScenarioGood, EveryGoodFixtureLoadsBuildsAndValidates) {
   }
 }
 
+// scenarioYaml writes a file that loads back to the same scenario: every shipped scenario and
+// good fixture, written, read back and written again, gives the same text, and the values a
+// run depends on are equal field by field.
+TEST(ScenarioWriter, EveryScenarioWrittenOutLoadsBackToTheSameScenario) {
+  TempDir dir("writer");
+  std::vector<fs::path> files = yamlFilesIn(kGoodDir);
+  for (const fs::path& f : yamlFilesIn(fs::path(RISKPLAN_SOURCE_DIR) / "data" / "scenarios")) {
+    files.push_back(f);
+  }
+  ASSERT_GE(files.size(), 6u);
+  for (const fs::path& file : files) {
+    SCOPED_TRACE(file.string());
+    const Scenario original = loadScenario(file.string());
+    const std::string text = scenarioYaml(original, "a header line\nand a second");
+    EXPECT_EQ(text.rfind("# a header line\n# and a second\n", 0), 0u);
+    const fs::path written = dir.write(file.filename().string(), text);
+    Scenario back;
+    ASSERT_NO_THROW(back = loadScenario(written.string()));
+    EXPECT_EQ(scenarioYaml(back, "a header line\nand a second"), text);
+    EXPECT_EQ(back.name, original.name);
+    EXPECT_EQ(back.seed, original.seed);
+    EXPECT_EQ(back.world.bounds.min, original.world.bounds.min);
+    EXPECT_EQ(back.world.bounds.max, original.world.bounds.max);
+    EXPECT_EQ(back.map.grid.width(), original.map.grid.width());
+    EXPECT_EQ(back.start.position, original.start.position);
+    EXPECT_EQ(back.goal.heading_rad, original.goal.heading_rad);
+    ASSERT_EQ(back.hazard_sources.size(), original.hazard_sources.size());
+    for (std::size_t i = 0; i < back.hazard_sources.size(); ++i) {
+      EXPECT_EQ(back.hazard_sources[i].peak(), original.hazard_sources[i].peak());
+      EXPECT_EQ(back.hazard_sources[i].gain, original.hazard_sources[i].gain);
+    }
+    EXPECT_EQ(back.gp.hyperparameters.noise_variance, original.gp.hyperparameters.noise_variance);
+    EXPECT_EQ(back.risk.cost.beta, original.risk.cost.beta);
+    EXPECT_EQ(back.risk.alpha_plan.has_value(), original.risk.alpha_plan.has_value());
+    EXPECT_EQ(back.planner.bitstar.trigger_beta, original.planner.bitstar.trigger_beta);
+    EXPECT_EQ(back.planner.igpmp2.support_states, original.planner.igpmp2.support_states);
+    EXPECT_EQ(back.expect.max_hazard, original.expect.max_hazard);
+    EXPECT_EQ(back.outputs.snapshot_steps, original.outputs.snapshot_steps);
+  }
+}
+
 // docs/scenarios.md shows full.yaml as its full example; the two must not drift apart.
 TEST(ScenarioGood, DocumentedFullExampleIsTheFullFixture) {
   std::ifstream doc(fs::path(RISKPLAN_SOURCE_DIR) / "docs" / "scenarios.md");

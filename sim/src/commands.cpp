@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "riskplan/core/scenario.h"
+#include "riskplan/core/version.h"
 #include "riskplan/sim/campaign.h"
 #include "riskplan/sim/interrupt.h"
 #include "riskplan/sim/run_output.h"
@@ -164,6 +165,30 @@ Scenario campaignEpisodeScenario(const std::string& path, int episode,
 }
 
 }  // namespace
+
+int exportEpisodeCommand(const std::string& campaign_path, int episode,
+                         const std::string& variant, std::ostream& out, std::ostream& err) {
+  try {
+    const Scenario scenario = campaignEpisodeScenario(campaign_path, episode, variant);
+    validateScenario(scenario, buildWorld(scenario));
+    out << scenarioYaml(scenario, "Episode " + std::to_string(episode) + " of the campaign " +
+                                      campaign_path + " as its variant '" + variant +
+                                      "', exported by riskplan " + versionString() +
+                                      ".\nReplaying this file reproduces `riskplan replay " +
+                                      campaign_path + " --episode " + std::to_string(episode) +
+                                      " --variant " + variant + "`.");
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    err << "riskplan campaign: " << e.what() << "\n";
+    return 2;
+  } catch (const ScenarioError& e) {
+    err << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << campaign_path << ": " << e.what() << "\n";
+    return 2;
+  }
+}
 
 int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err,
                     bool explain) {

@@ -193,6 +193,11 @@ struct Scenario {
 // unknown or duplicate keys, wrong types, non-finite numbers, values out of range.
 Scenario loadScenario(const std::string& path);
 
+// The scenario as a scenario file: every value written out (defaults too), numbers in their
+// shortest exact form and a map_server path made absolute, so loadScenario of the text gives
+// the same struct and the same run. `header` becomes the file's leading comment lines.
+std::string scenarioYaml(const Scenario& scenario, const std::string& header = "");
+
 // The range and consistency checks loadScenario applies after parsing, for scenarios built
 // or edited in code. Throws ScenarioError located through scenario.locate().
 void checkScenarioValues(const Scenario& scenario);

@@ -29,6 +29,11 @@ struct ReplayCommandOptions {
 
 int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::ostream& err);
 
+// Writes episode `episode` of the campaign as variant `variant` to `out` as a scenario file
+// (scenarioYaml) that `replay` runs to the same metrics as `replay CAMPAIGN --episode`.
+int exportEpisodeCommand(const std::string& campaign_path, int episode,
+                         const std::string& variant, std::ostream& out, std::ostream& err);
+
 // Parses and checks the scenario, builds its world and checks start and goal; runs nothing.
 // explain: also print what the file amounts to (scenarioExplanation).
 int validateCommand(const std::string& scenario_path, std::ostream& out, std::ostream& err,
