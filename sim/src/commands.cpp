@@ -164,6 +164,22 @@ Scenario campaignEpisodeScenario(const std::string& path, int episode,
                               " (variants: " + names + ")");
 }
 
+// Status 2 for the input error being handled (call it from a catch block): a bad request
+// (std::invalid_argument) as "riskplan COMMAND: …", a file error as the ScenarioError's own
+// "file:line:col: key: …", anything else prefixed by the path.
+int reportInputError(std::ostream& err, const std::string& command, const std::string& path) {
+  try {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    err << "riskplan " << command << ": " << e.what() << "\n";
+  } catch (const ScenarioError& e) {
+    err << e.what() << "\n";
+  } catch (const std::exception& e) {
+    err << path << ": " << e.what() << "\n";
+  }
+  return 2;
+}
+
 }  // namespace
 
 int exportEpisodeCommand(const std::string& campaign_path, int episode,
@@ -178,15 +194,8 @@ int exportEpisodeCommand(const std::string& campaign_path, int episode,
                                       campaign_path + " --episode " + std::to_string(episode) +
                                       " --variant " + variant + "`.");
     return 0;
-  } catch (const std::invalid_argument& e) {
-    err << "riskplan campaign: " << e.what() << "\n";
-    return 2;
-  } catch (const ScenarioError& e) {
-    err << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    err << campaign_path << ": " << e.what() << "\n";
-    return 2;
+  } catch (...) {
+    return reportInputError(err, "campaign", campaign_path);
   }
 }
 
@@ -220,15 +229,8 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
     } else {
       scenario = loadChecked(options.scenario_path, err);
     }
-  } catch (const std::invalid_argument& e) {
-    err << "riskplan replay: " << e.what() << "\n";
-    return 2;
-  } catch (const ScenarioError& e) {
-    err << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    err << options.scenario_path << ": " << e.what() << "\n";
-    return 2;
+  } catch (...) {
+    return reportInputError(err, "replay", options.scenario_path);
   }
   if (options.out_dir.empty()) {
     err << "riskplan replay: --out DIR is required\n";
