@@ -91,6 +91,68 @@ TEST(PlanCheck, RejectsAPlanIntoKnownDangerByTheBelief) {
   EXPECT_TRUE(near.check(carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3).accepted);
 }
 
+// A car driving along +x at v towards a plume g = A exp(−|x − c|²/(2w²)) steeper and higher
+// than the car scenarios' prior expects (s_f² = 45, ℓ = 1, σ_n² = 0.5; CVaR β = 0.2, α = 10),
+// its readings taken every 0.1 m up to the robot.
+struct PlumeApproach {
+  double v = 0.63, x0 = 2.0, gain = 100.0, width = 0.8;
+  Eigen::Vector2d centre{2.0 + 2.0, 5.0};  // g(x₀) ≈ 4.4
+  double truth(const Eigen::Vector2d& p) const {
+    return gain * std::exp(-(p - centre).squaredNorm() / (2.0 * width * width));
+  }
+  std::shared_ptr<const RiskCost> belief() const {
+    auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{45.0, 1.0, 0.5});
+    for (double x = x0 - 1.5; x <= x0 + 1e-9; x += 0.1) {
+      gp->addSample(Eigen::Vector2d(x, 5.0), truth(Eigen::Vector2d(x, 5.0)));
+    }
+    RiskCostParameters parameters;
+    parameters.alpha = 10.0;
+    parameters.beta = 0.2;
+    return std::make_shared<const RiskCost>(gp, parameters);
+  }
+  std::vector<ReferenceSample> plan() const {
+    std::vector<ReferenceSample> out;
+    for (int i = 0; i <= 60; ++i) {
+      const double t = 0.05 * i;
+      out.push_back({t, Eigen::Vector3d(x0 + v * t, 5.0, 0.0), Eigen::Vector3d(v, 0.0, 0.0)});
+    }
+    return out;
+  }
+};
+
+TEST(Supervisor, ASlowedPlanKeepsItsPathAndShrinksTheNextMoveUntilItPasses) {
+  const PlumeApproach approach;
+  const std::vector<ReferenceSample> plan = approach.plan();
+  const std::vector<ReferenceSample> half = slowedReference(plan, 0.5, 0.5);
+  ASSERT_GE(half.size(), 2u);
+  EXPECT_NEAR(half.front().t, 0.5, 1e-12);
+  EXPECT_NEAR(half.front().q[0], approach.x0 + approach.v * 0.5, 1e-12);  // interpolated at t0
+  EXPECT_NEAR(half.back().t, 0.5 + (plan.back().t - 0.5) / 0.5, 1e-12);
+  EXPECT_NEAR(half.back().q[0], plan.back().q[0], 1e-12);  // the same path, end included
+  EXPECT_NEAR(half[3].q_dot[0], 0.5 * approach.v, 1e-12);
+
+  PlanCheckSettings settings;
+  settings.alpha = 10.0;
+  settings.risk_whole_plan = false;
+  settings.forecast_lag_m = 0.1;
+  const PlanCheck check(openWorld(), car(), settings, approach.belief());
+  const double decision = 0.3;
+  const PlanVerdict full = check.check(plan, 0.0, decision);
+  EXPECT_FALSE(full.accepted);
+  EXPECT_EQ(full.failed, PlanTest::kRiskExecution) << full.reason;
+  const std::vector<ReferenceSample> slow = slowedReference(plan, 0.0, 0.5);
+  const PlanVerdict slowed = check.check(slow, 0.0, decision);
+  EXPECT_TRUE(slowed.accepted) << slowed.reason;
+  // On the truth: at full speed the robot braking at the decision stops above α (the refusal
+  // was right); slowed, it stops under α.
+  const double full_stop_x =
+      approach.x0 + approach.v * decision + check.stoppingDistance(approach.v);
+  EXPECT_GT(approach.truth(Eigen::Vector2d(full_stop_x, 5.0)), settings.alpha);
+  const double stop_x =
+      approach.x0 + 0.5 * approach.v * decision + check.stoppingDistance(0.5 * approach.v);
+  EXPECT_LT(approach.truth(Eigen::Vector2d(stop_x, 5.0)), settings.alpha);
+}
+
 // The belief of one reading z at `at` under the prior of the shipped point scenarios
 // (s_f² = 196, ℓ = 1, σ_n² = 0.5; CVaR β = 0.05, α = 30: prior risk 28.9).
 RiskCost oneReadingBelief(const Eigen::Vector2d& at, double z) {

@@ -319,6 +319,19 @@ double wrappedDifference(double a, double b) {
 
 }  // namespace
 
+std::vector<ReferenceSample> slowedReference(const std::vector<ReferenceSample>& plan, double t0,
+                                             double rate) {
+  std::vector<ReferenceSample> out{sampleReference(plan, t0)};
+  for (const ReferenceSample& s : plan) {
+    if (s.t > t0 + 1e-9) out.push_back(s);
+  }
+  for (ReferenceSample& s : out) {
+    s.t = t0 + (s.t - t0) / rate;
+    s.q_dot *= rate;
+  }
+  return out;
+}
+
 EpisodeResult runEpisode(const World& world, const RobotModel& robot, const HazardField& hazard,
                          const RobotState& start, const EpisodeSettings& settings,
                          const std::shared_ptr<GaussianProcess>& gp,
@@ -413,6 +426,19 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       }
       r.rejected_by = verdict.failed;
       r.rejection = verdict.reason;
+      // Slower on the same path before any repair: the execution span shrinks with the speed
+      // (v·T + v²/2a), so a next move refused at full speed may pass at a fraction of it.
+      if (sup.slow_down && (verdict.failed == PlanTest::kRiskExecution ||
+                            verdict.failed == PlanTest::kKinematics)) {
+        for (const double rate : {0.5, 0.25}) {
+          std::vector<ReferenceSample> slowed = slowedReference(r.update.plan, s.t, rate);
+          if (check.check(slowed, s.t, s.t + sup.decision_period_s).accepted) {
+            r.update.note = r.rejection + "; slowed to " + formatNumber(100.0 * rate) + " %";
+            follow(r, s, std::move(slowed), StepStatus::kRepaired);
+            return;
+          }
+        }
+      }
     } else if (moving_on) {
       r.rejected_by = PlanTest::kMalformed;
       r.rejection = r.update.note.empty() ? "the planner returned no plan" : r.update.note;

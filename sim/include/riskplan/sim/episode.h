@@ -53,6 +53,9 @@ struct SupervisorSettings {
   // unbroken accepted plans starts the count afresh.
   double stall_time_s = 10.0;
   double progress_reset_s = 2.0;
+  // A proposal refused for its next move (risk or kinematics) is tried at 1/2 and 1/4 of its
+  // speed along the same path before the planner's repairs.
+  bool slow_down = true;
 };
 
 struct EpisodeSettings {
@@ -155,6 +158,13 @@ struct EpisodeResult {
 
 // Called after each step with (step index, record) so the CLI can show progress.
 using EpisodeProgress = std::function<void(const StepRecord&)>;
+
+// The plan from t0 on at `rate` (0 < rate ≤ 1) of its speed along the same path:
+// t' = t0 + (t − t0)/rate, q̇' = rate·q̇ (the first sample interpolated at t0). Turn rates scale
+// with the speed, so a feasible plan stays feasible; the supervisor tries 1/2 and 1/4 of a
+// refused proposal's speed before repairing (SupervisorSettings::slow_down).
+std::vector<ReferenceSample> slowedReference(const std::vector<ReferenceSample>& plan, double t0,
+                                             double rate);
 
 // The GP is the planner's belief: the planner was built with a RiskCost on the same GP, so
 // the samples added here are what it sees at its next replan. risk_for_metrics evaluates
