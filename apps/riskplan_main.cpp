@@ -51,10 +51,9 @@ std::string unknownWord(int argc, char** argv, const std::vector<CLI::App*>& sub
     return closest.empty() ? std::string() : " (did you mean '" + prefix + closest + "'?)";
   };
   if (chosen == nullptr) {
-    std::string list;
-    for (const std::string& name : names) list += (list.empty() ? "" : ", ") + name;
     return std::string("unknown subcommand '") + argv[1] + "'" +
-           hint(riskplan::closestName(argv[1], names), "") + "; subcommands: " + list;
+           hint(riskplan::closestName(argv[1], names), "") +
+           "; subcommands: " + riskplan::joinNames(names);
   }
   std::vector<std::string> options{"help"};
   for (const CLI::Option* option : chosen->get_options()) {

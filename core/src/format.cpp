@@ -47,6 +47,12 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+  return out;
+}
+
 std::string closestName(const std::string& name, const std::vector<std::string>& candidates) {
   const std::string* closest = nullptr;
   std::size_t best = 3;  // within two edits

@@ -1006,6 +1006,11 @@ Scenario loadScenario(const std::string& path) {
 
 void checkScenarioValues(const Scenario& scenario) { Checker(scenario).checkAll(); }
 
+double priorRisk(const Scenario& s) {
+  return RiskMetric(s.risk.cost.metric, s.risk.cost.beta)
+      .value(0.0, std::sqrt(s.gp.hyperparameters.signal_variance));
+}
+
 std::vector<std::string> scenarioWarnings(const Scenario& s) {
   std::vector<std::string> warnings;
   const RunEstimate e = estimateRun(s);
@@ -1044,9 +1049,8 @@ std::vector<std::string> scenarioWarnings(const Scenario& s) {
   warn(e.field_cells * e.steps > kWarnFieldCellSteps, "outputs.field_resolution",
        formatCount(e.field_cells * e.steps) + " belief field cells written (cells · steps)");
   if (s.risk.enabled) {
-    // r_β of the GP prior N(0, s_f²): what the belief says about every place not yet sensed.
-    const double prior = RiskMetric(s.risk.cost.metric, s.risk.cost.beta)
-                             .value(0.0, std::sqrt(s.gp.hyperparameters.signal_variance));
+    // What the belief says about every place not yet sensed.
+    const double prior = priorRisk(s);
     const double alpha = s.risk.cost.alpha;
     const double noise = std::sqrt(s.sensor.noise_variance);
     warn(prior > alpha, "gp.signal_variance",
@@ -1094,8 +1098,7 @@ std::vector<std::string> scenarioExplanation(const Scenario& s) {
                     formatNumber(h.phase) + "), widths " + formatNumber(h.width_x) + " x " +
                     formatNumber(h.width_y) + " m");
   }
-  const double prior = RiskMetric(s.risk.cost.metric, s.risk.cost.beta)
-                           .value(0.0, std::sqrt(s.gp.hyperparameters.signal_variance));
+  const double prior = priorRisk(s);
   const double alpha = s.risk.cost.alpha;
   lines.push_back(
       "risk: alpha " + formatNumber(alpha) + "; prior risk of unexplored space (r_beta of N(0, " +

@@ -76,12 +76,6 @@ std::string elementPath(const std::string& parent, std::size_t index) {
   return parent + "[" + std::to_string(index) + "]";
 }
 
-std::string joinNames(const std::vector<std::string>& names) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
-  return out;
-}
-
 std::string scalarValue(const YAML::Node& node, double* out) {
   double value = 0.0;
   if (!node.IsScalar() || isQuoted(node) || !YAML::convert<double>::decode(node, value)) {

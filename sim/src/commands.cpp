@@ -137,8 +137,9 @@ Scenario loadChecked(const std::string& path, std::ostream& err) {
   return scenario;
 }
 
-// Episode `episode` of the campaign at `path` as variant `variant_name` runs it. Throws
-// std::invalid_argument for an episode or variant the campaign does not have.
+// Episode `episode` of the campaign at `path` as variant `variant_name` runs it, its start and
+// goal validated on its world. Throws std::invalid_argument for an episode or variant the
+// campaign does not have.
 Scenario campaignEpisodeScenario(const std::string& path, int episode,
                                  const std::string& variant_name) {
   const CampaignConfig config = loadCampaign(path);
@@ -158,7 +159,9 @@ Scenario campaignEpisodeScenario(const std::string& path, int episode,
       throw std::invalid_argument("--variant " + variant_name +
                                   ": the oracle is replayed only inside a campaign");
     }
-    return variantScenario(config, episodeScenario(config, episode), v);
+    Scenario scenario = variantScenario(config, episodeScenario(config, episode), v);
+    validateScenario(scenario, buildWorld(scenario));
+    return scenario;
   }
   throw std::invalid_argument("--variant '" + variant_name + "' is not a variant of " + path +
                               " (variants: " + names + ")");
@@ -186,7 +189,6 @@ int exportEpisodeCommand(const std::string& campaign_path, int episode,
                          const std::string& variant, std::ostream& out, std::ostream& err) {
   try {
     const Scenario scenario = campaignEpisodeScenario(campaign_path, episode, variant);
-    validateScenario(scenario, buildWorld(scenario));
     out << scenarioYaml(scenario, "Episode " + std::to_string(episode) + " of the campaign " +
                                       campaign_path + " as its variant '" + variant +
                                       "', exported by riskplan " + versionString() +
@@ -225,7 +227,6 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
     if (options.campaign_episode) {
       scenario = campaignEpisodeScenario(options.scenario_path, *options.campaign_episode,
                                          options.campaign_variant);
-      validateScenario(scenario, buildWorld(scenario));
     } else {
       scenario = loadChecked(options.scenario_path, err);
     }

@@ -120,11 +120,6 @@ double nominalSpeed(const Scenario& s) {
   return std::max(0.1, (s.goal.position - s.start.position).norm() / s.duration_s);
 }
 
-double priorRisk(const Scenario& s) {
-  return RiskMetric(s.risk.cost.metric, s.risk.cost.beta)
-      .value(0.0, std::sqrt(s.gp.hyperparameters.signal_variance));
-}
-
 double alphaPlan(const Scenario& s) {
   if (s.risk.alpha_plan) return *s.risk.alpha_plan;
   // A tenth of the way from α down to the prior risk of unexplored space: a knee below the

@@ -17,6 +17,9 @@ std::string formatMeasure(double value);
 // "(x, y)" with formatNumber.
 std::string formatPoint(const Eigen::Vector2d& p);
 
+// "a, b, c".
+std::string joinNames(const std::vector<std::string>& names);
+
 // Of `candidates`, the one nearest to `name` by edit distance (insertions, deletions,
 // substitutions), if within two edits and fewer than name's length; "" otherwise. For the
 // "did you mean" of unknown keys, subcommands and options.

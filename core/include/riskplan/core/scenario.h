@@ -206,6 +206,9 @@ void checkScenarioValues(const Scenario& scenario);
 // "file:line:col: key.path: warning: message". Empty for the shipped scenarios.
 std::vector<std::string> scenarioWarnings(const Scenario& scenario);
 
+// r_β of the GP prior N(0, s_f²): the risk the belief assigns to unexplored space.
+double priorRisk(const Scenario& scenario);
+
 // What the file amounts to, for `riskplan validate --explain`: one line each for the world and
 // its grid, every hazard source's peak (its centre moved by orbit_radius at its phase — the
 // centre is not where the peak is), the prior risk of unexplored space against α, and the

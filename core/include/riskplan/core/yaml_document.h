@@ -27,9 +27,6 @@ bool isQuoted(const YAML::Node& node);
 std::string childPath(const std::string& parent, const std::string& key);
 std::string elementPath(const std::string& parent, std::size_t index);
 
-// "a, b, c".
-std::string joinNames(const std::vector<std::string>& names);
-
 // A scalar as the loaders read it: strictly typed — a quoted "3" is a string, not a number —
 // numbers finite, integers within their type. Each returns "" and sets *out, or returns the
 // message for the key ("expected a number, got the string '3'") and leaves *out alone.

@@ -50,8 +50,6 @@ PlanCheckSettings planCheckSettings(const Scenario& scenario);
 
 // robot.nominal_speed, else robot.max_speed, else the straight start–goal distance / duration.
 double nominalSpeed(const Scenario& scenario);
-// r_β of the GP prior N(0, s_f²): the risk the belief assigns to unexplored space.
-double priorRisk(const Scenario& scenario);
 // risk.alpha_plan, else α − 0.1·(α − priorRisk) (α when the prior is above α); 0.1 by
 // measurement on the shipped scenarios (0.5 made corridor ride its gap exit at g 31 > α).
 double alphaPlan(const Scenario& scenario);
