@@ -40,10 +40,11 @@ std::string scalarValue(const YAML::Node& node, std::string* out);
 // for a YAML syntax error, for an empty file ("the file is empty: a <kind> needs <needs>") and
 // for a second document.
 //
-// It never calls YAML::LoadAll: on a token the parser does not consume (a quoted line inside a
-// plain multi-line scalar, "(a in (\n\"b\",\n c))"), yaml-cpp 0.7 reports an empty document at
-// that token again and again, so LoadAll loops forever, allocating. Here at most two documents
-// are read and a second one is an error.
+// It never calls YAML::LoadAll: on a token the parser does not consume (a top-level list, then
+// a quoted line and a comma: "- a\n\"x\",\n"), yaml-cpp 0.7 reports an empty document at that
+// token again and again, so LoadAll loops forever, allocating. Here at most two documents are
+// read and a second one is an error. (The first document is parsed twice, once into the node
+// and once by the event parser: yaml-cpp offers no public way to build a node from events.)
 YAML::Node loadOneYamlDocument(const std::string& path, const std::string& text,
                                const std::string& kind, const std::string& needs);
 
