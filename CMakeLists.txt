@@ -46,7 +46,7 @@ include(GNUInstallDirs)
 
 # One library. Each module keeps its public headers in <module>/include/riskplan/<module>/
 # and its sources in <module>/src/, so users and the tree both include <riskplan/<module>/x.h>.
-set(RISKPLAN_MODULES core gp factors optim sim)
+set(RISKPLAN_MODULES core gp factors optim sim scenario eval)
 set(RISKPLAN_SOURCES "")
 foreach(module IN LISTS RISKPLAN_MODULES)
   file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/src/*.cpp)

@@ -1,5 +1,5 @@
 // riskplan: replay and validate scenario files, run evaluation campaigns. Parses arguments;
-// the work is in the library (riskplan/sim/commands.h, riskplan/sim/campaign.h).
+// the work is in commands.h (the subcommands) and the library (riskplan/eval/campaign.h).
 
 #include <unistd.h>
 
@@ -16,8 +16,8 @@
 
 #include "riskplan/core/format.h"
 #include "riskplan/core/version.h"
-#include "riskplan/sim/campaign.h"
-#include "riskplan/sim/commands.h"
+#include "riskplan/eval/campaign.h"
+#include "commands.h"
 #include "riskplan/sim/interrupt.h"
 
 namespace {

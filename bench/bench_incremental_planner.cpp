@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "riskplan/core/occupancy_grid.h"
-#include "riskplan/core/scenario.h"
-#include "riskplan/optim/incremental_planner.h"
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/scenario/scenario.h"
+#include "riskplan/optim/igpmp2_planner.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 namespace riskplan {
 namespace {

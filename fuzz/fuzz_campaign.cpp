@@ -5,8 +5,8 @@
 #include <stdexcept>
 
 #include "fuzz_input.h"
-#include "riskplan/core/scenario.h"
-#include "riskplan/sim/campaign.h"
+#include "riskplan/scenario/scenario.h"
+#include "riskplan/eval/campaign.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fs = std::filesystem;

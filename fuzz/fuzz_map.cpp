@@ -6,6 +6,7 @@
 
 #include "fuzz_input.h"
 #include "riskplan/core/occupancy_grid.h"
+#include "riskplan/scenario/map_server_map.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

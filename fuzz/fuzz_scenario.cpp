@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "fuzz_input.h"
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = riskplan_fuzz::writeInput("scenario.yaml", data, size);

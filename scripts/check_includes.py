@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Checks that every #include "riskplan/<module>/..." points down the module order
-core -> gp -> factors -> optim -> sim -> apps (docs/architecture.md), i.e. a file never
+core -> gp -> factors -> optim -> sim -> scenario -> eval -> apps (docs/architecture.md), i.e. a file never
 includes a header of a module above its own. Known exceptions are listed below with the
 reason; anything else fails with file:line and the offending include.
 usage: scripts/check_includes.py [SOURCE_DIR]   (a CTest test: include_order)"""
@@ -8,13 +8,9 @@ import pathlib
 import re
 import sys
 
-ORDER = ["core", "gp", "factors", "optim", "sim", "apps"]
-# (file relative to the source dir, included module): why it is allowed for now.
-EXCEPTIONS = {
-    ("core/include/riskplan/core/scenario.h", "gp"):
-        "scenario.h holds the GP and risk parameter structs (the open layout issue moves "
-        "scenario files into their own module above gp)",
-}
+ORDER = ["core", "gp", "factors", "optim", "sim", "scenario", "eval", "apps"]
+# (file relative to the source dir, included module) -> why it is allowed. None today.
+EXCEPTIONS = {}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]riskplan/([a-z_]+)/')
 
 

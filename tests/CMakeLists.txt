@@ -7,7 +7,7 @@ foreach(source IN LISTS test_sources)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  target_link_libraries(${name} PRIVATE riskplan::riskplan yaml-cpp nlohmann_json::nlohmann_json
+  target_link_libraries(${name} PRIVATE riskplan::riskplan riskplan_commands yaml-cpp nlohmann_json::nlohmann_json
                         GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     RISKPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -18,7 +18,7 @@ endforeach()
 # The plotting script, on a synthetic run directory (no C++ involved).
 add_test(NAME plot_run COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/test_plot_run.py)
 set_tests_properties(plot_run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
-# Includes point down core -> gp -> factors -> optim -> sim -> apps (docs/architecture.md).
+# Includes point down core -> gp -> factors -> optim -> sim -> scenario -> eval -> apps (docs/architecture.md).
 add_test(NAME include_order
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_includes.py ${PROJECT_SOURCE_DIR})
 

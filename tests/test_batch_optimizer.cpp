@@ -14,6 +14,7 @@
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/core/hazard_field.h"
 #include "riskplan/core/occupancy_grid.h"
+#include "riskplan/scenario/map_server_map.h"
 #include "riskplan/core/robot_model.h"
 #include "riskplan/core/world.h"
 #include "riskplan/gp/gaussian_process.h"

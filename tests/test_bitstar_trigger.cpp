@@ -11,7 +11,7 @@
 
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/gp/risk_metric.h"
-#include "riskplan/optim/replan_trigger.h"
+#include "riskplan/optim/bitstar_trigger.h"
 
 namespace riskplan {
 namespace {

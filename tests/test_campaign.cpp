@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "riskplan/sim/campaign.h"
-#include "riskplan/sim/commands.h"
+#include "riskplan/eval/campaign.h"
+#include "commands.h"
 
 namespace riskplan {
 namespace {

@@ -18,12 +18,12 @@
 
 #include "factor_test_utils.h"
 #include "riskplan/core/occupancy_grid.h"
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 #include "riskplan/factors/interpolated_cost.h"
 #include "riskplan/optim/cost_term.h"
-#include "riskplan/optim/incremental_planner.h"
+#include "riskplan/optim/igpmp2_planner.h"
 #include "riskplan/optim/trajectory_optimizer.h"
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 namespace riskplan {
 namespace {

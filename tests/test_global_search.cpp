@@ -13,6 +13,7 @@
 #include "factor_test_utils.h"
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/core/occupancy_grid.h"
+#include "riskplan/scenario/map_server_map.h"
 #include "riskplan/core/robot_model.h"
 #include "riskplan/core/world.h"
 #include "riskplan/optim/global_search.h"

@@ -9,7 +9,7 @@
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/core/occupancy_grid.h"
 #include "riskplan/gp/risk_cost.h"
-#include "riskplan/optim/incremental_planner.h"
+#include "riskplan/optim/igpmp2_planner.h"
 
 namespace riskplan {
 namespace {

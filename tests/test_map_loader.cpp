@@ -8,6 +8,7 @@
 #include <string>
 
 #include "riskplan/core/occupancy_grid.h"
+#include "riskplan/scenario/map_server_map.h"
 
 namespace riskplan {
 namespace {

@@ -12,10 +12,10 @@
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/gp/risk_cost.h"
 #include "riskplan/optim/plan_check.h"
-#include "riskplan/sim/campaign.h"
+#include "riskplan/eval/campaign.h"
 #include "riskplan/sim/episode.h"
-#include "riskplan/core/scenario.h"
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/scenario/scenario.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 namespace riskplan {
 namespace {

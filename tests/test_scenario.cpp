@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 
 namespace riskplan {
 namespace {

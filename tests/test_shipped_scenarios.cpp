@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 #include "riskplan/sim/run_output.h"
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 namespace riskplan {
 namespace {

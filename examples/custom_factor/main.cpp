@@ -29,8 +29,8 @@
 #include <string>
 
 #include "keep_clear_term.h"
-#include "riskplan/core/scenario.h"
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/scenario/scenario.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 namespace fs = std::filesystem;
 

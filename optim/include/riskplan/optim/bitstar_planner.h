@@ -38,7 +38,7 @@
 #include "riskplan/core/robot_model.h"
 #include "riskplan/core/world.h"
 #include "riskplan/gp/risk_cost.h"
-#include "riskplan/optim/replan_trigger.h"
+#include "riskplan/optim/bitstar_trigger.h"
 #include "riskplan/optim/risk_line_integral_objective.h"
 #include "riskplan/optim/online_planner.h"
 

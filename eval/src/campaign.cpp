@@ -14,7 +14,7 @@
 // - A line that does not parse is tolerated only as the last line (a write cut short); a
 //   malformed line elsewhere means the file is not ours, and the run stops with an error.
 
-#include "riskplan/sim/campaign.h"
+#include "riskplan/eval/campaign.h"
 
 #include <fcntl.h>
 #include <sys/file.h>

@@ -1,4 +1,4 @@
-#include "riskplan/optim/incremental_planner.h"
+#include "riskplan/optim/igpmp2_planner.h"
 
 #include <chrono>
 #include <cmath>

@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "riskplan/core/hazard_field.h"
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/sim/episode.h"
 

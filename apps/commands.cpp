@@ -1,4 +1,4 @@
-#include "riskplan/sim/commands.h"
+#include "commands.h"
 
 #include <chrono>
 #include <cstdlib>
@@ -11,12 +11,12 @@
 #include <stdexcept>
 #include <vector>
 
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 #include "riskplan/core/version.h"
-#include "riskplan/sim/campaign.h"
+#include "riskplan/eval/campaign.h"
 #include "riskplan/sim/interrupt.h"
 #include "riskplan/sim/run_output.h"
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 namespace riskplan {
 

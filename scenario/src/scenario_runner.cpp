@@ -1,11 +1,11 @@
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 #include "riskplan/optim/bitstar_planner.h"
-#include "riskplan/optim/incremental_planner.h"
+#include "riskplan/optim/igpmp2_planner.h"
 #include "riskplan/sim/run_output.h"
 
 namespace riskplan {

@@ -20,8 +20,8 @@
 
 #include "riskplan/optim/trajectory.h"
 #include "riskplan/optim/trajectory_optimizer.h"
-#include "riskplan/sim/campaign.h"
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/eval/campaign.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 namespace riskplan {
 namespace {

@@ -1,4 +1,4 @@
-#include "riskplan/core/yaml_document.h"
+#include "riskplan/scenario/yaml_document.h"
 
 #include <yaml-cpp/eventhandler.h>
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 
 namespace riskplan {
 

@@ -41,8 +41,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "riskplan/core/occupancy_grid.h"
-#include "riskplan/core/text_input.h"
+#include "riskplan/scenario/map_server_map.h"
+#include "riskplan/scenario/text_input.h"
 
 // stb_image is implemented here and only here; STB_IMAGE_STATIC keeps its symbols private to
 // this translation unit so no other library's copy can clash with it.

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 #include "riskplan/optim/trajectory_optimizer.h"
 #include "riskplan/sim/episode.h"
 #include "riskplan/optim/online_planner.h"

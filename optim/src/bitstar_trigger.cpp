@@ -1,4 +1,4 @@
-#include "riskplan/optim/replan_trigger.h"
+#include "riskplan/optim/bitstar_trigger.h"
 
 #include <cmath>
 #include <stdexcept>

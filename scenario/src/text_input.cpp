@@ -1,4 +1,4 @@
-#include "riskplan/core/text_input.h"
+#include "riskplan/scenario/text_input.h"
 
 #include <sys/stat.h>
 
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 
 namespace riskplan {
 

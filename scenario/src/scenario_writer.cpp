@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "riskplan/core/format.h"
-#include "riskplan/core/scenario.h"  // also the gp parameter structs and toString(RiskMetricKind)
+#include "riskplan/scenario/scenario.h"  // also the gp parameter structs and toString(RiskMetricKind)
 
 namespace riskplan {
 

@@ -15,7 +15,7 @@
 //   for the world bounds, every file error then carries the line of map.map_server, and
 //   buildWorld does no I/O.
 
-#include "riskplan/core/scenario.h"
+#include "riskplan/scenario/scenario.h"
 
 #include "riskplan/core/format.h"
 
@@ -32,8 +32,9 @@
 #include <utility>
 
 #include "riskplan/core/collision_checker.h"
-#include "riskplan/core/text_input.h"
-#include "riskplan/core/yaml_document.h"
+#include "riskplan/scenario/map_server_map.h"
+#include "riskplan/scenario/text_input.h"
+#include "riskplan/scenario/yaml_document.h"
 
 namespace riskplan {
 namespace {

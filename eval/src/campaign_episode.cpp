@@ -17,8 +17,8 @@
 #include <sstream>
 
 #include "riskplan/core/collision_checker.h"
-#include "riskplan/sim/campaign.h"
-#include "riskplan/sim/scenario_runner.h"
+#include "riskplan/eval/campaign.h"
+#include "riskplan/scenario/scenario_runner.h"
 
 namespace riskplan {
 namespace {

@@ -21,11 +21,11 @@
 #include <limits>
 #include <sstream>
 
-#include "riskplan/core/text_input.h"
-#include "riskplan/core/yaml_document.h"
+#include "riskplan/scenario/text_input.h"
+#include "riskplan/scenario/yaml_document.h"
 #include "riskplan/core/version.h"
 #include "riskplan/core/format.h"
-#include "riskplan/sim/campaign.h"
+#include "riskplan/eval/campaign.h"
 
 namespace riskplan {
 namespace {
