@@ -263,11 +263,11 @@ TEST(TrajectoryOptimizer, HeldStatesAreUntouchedAndEarlierStatesUnused) {
     }
   }
   for (int j = 0; j < 4; ++j) {
-    EXPECT_EQ(again.trajectory.state(49)[j], warm.state(49)[j]);
+    EXPECT_EQ(again.trajectory.state(warm.numIntervals())[j], warm.state(warm.numIntervals())[j]);
   }
   // The same window solved without the poison gives the same free states.
   const OptimizationResult clean = optimizer.optimize(warm, kFirstFree);
-  for (int i = kFirstFree; i < 49; ++i) {
+  for (int i = kFirstFree; i < warm.numIntervals(); ++i) {
     for (int j = 0; j < 4; ++j)
       EXPECT_EQ(clean.trajectory.state(i)[j], again.trajectory.state(i)[j]);
   }

@@ -53,7 +53,7 @@ gp: {signal_variance: 100, length_scale: 1.0}
 risk: {metric: cvar, beta: 0.05, alpha: 30, gamma: 0.1}
 planner:
   type: igpmp2
-  igpmp2: {support_states: 12, interpolation_points: 3, max_iterations: 40}
+  igpmp2: {intervals: 12, interpolation_points: 3, max_iterations: 40}
 )";
 
 std::string campaignText(int episodes, int seed) {
@@ -511,7 +511,7 @@ TEST_F(CampaignFiles, VariantScenarioAppliesOverrides) {
   EXPECT_EQ(neutral.risk.cost.metric, RiskMetricKind::kExpectation);
   EXPECT_EQ(neutral.risk.cost.gradient_form, RiskGradientForm::kConservative);
   EXPECT_EQ(neutral.risk.cost.beta, 0.1);
-  EXPECT_EQ(neutral.planner.bitstar.trigger_beta, 0.1 / 5.0);  // the loader's default, kept
+  EXPECT_DOUBLE_EQ(neutral.planner.bitstar.trigger_beta, kDefaultTriggerBetaFraction * 0.1);  // follows the new beta
   EXPECT_FALSE(variantScenario(config, base, 4).risk.enabled);
   const Scenario bitstar = variantScenario(config, base, 1);
   EXPECT_EQ(bitstar.planner.type, PlannerKind::kBitStar);

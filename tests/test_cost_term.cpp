@@ -367,7 +367,7 @@ class CountingTerm final : public CostTerm {
 TEST(CostTerm, ScenarioOverridesCarryTermsIntoAScenarioRun) {
   Scenario scenario =
       loadScenario(std::string(RISKPLAN_SOURCE_DIR) + "/data/scenarios/source_on_line.yaml");
-  scenario.planner.igpmp2.support_states = 20;  // short: the count is what matters
+  scenario.planner.igpmp2.intervals = 20;  // short: the count is what matters
   scenario.outputs.animation = false;
   auto term = std::make_shared<CountingTerm>();
   ScenarioOverrides overrides;

@@ -94,7 +94,7 @@ TEST(SizeLimits, MemoryBombsAreRefusedByValidateAndReplayWithTheKey) {
        "planner.igpmp2.interpolation_points"},
       {"planner: {type: bitstar, bitstar: {samples_per_batch: 1000000000}}\n",
        "planner.bitstar.samples_per_batch"},
-      {"planner: {igpmp2: {support_states: 100000}}\n", "planner.igpmp2.support_states"},
+      {"planner: {igpmp2: {intervals: 100000}}\n", "planner.igpmp2.intervals"},
       {"duration: 5000\nsensor: {spacing: 1e-6}\n", "sensor.spacing"},
   };
   int index = 0;

@@ -111,7 +111,7 @@ TEST(ScenarioGood, MinimalFixtureTakesTheDocumentedDefaults) {
   EXPECT_EQ(s.risk.cost.gradient_form, RiskGradientForm::kExact);
   EXPECT_DOUBLE_EQ(s.risk.sigma, 0.1);
   EXPECT_EQ(s.planner.type, PlannerKind::kIgpmp2);
-  EXPECT_EQ(s.planner.igpmp2.support_states, 50);
+  EXPECT_EQ(s.planner.igpmp2.intervals, 50);
   EXPECT_DOUBLE_EQ(s.planner.igpmp2.qc, 1.0);
   EXPECT_DOUBLE_EQ(s.planner.igpmp2.obstacle_sigma, 0.1);
   EXPECT_DOUBLE_EQ(s.planner.igpmp2.obstacle_epsilon, 0.3);
@@ -123,7 +123,7 @@ TEST(ScenarioGood, MinimalFixtureTakesTheDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(s.planner.bitstar.budget_s, 3.0);
   EXPECT_EQ(s.planner.bitstar.max_iterations, 0);
   EXPECT_DOUBLE_EQ(s.planner.bitstar.edge_resolution, 0.05);
-  EXPECT_NEAR(s.planner.bitstar.trigger_beta, 0.01, kTolerance);  // β/5
+  EXPECT_NEAR(s.planner.bitstar.trigger_beta, 0.025, kTolerance);  // β/2, the library default
   EXPECT_EQ(s.planner.bitstar.samples_per_batch, 100);
   EXPECT_TRUE(s.outputs.snapshot_steps.empty());
   EXPECT_EQ(s.outputs.snapshot_count, 4);
@@ -204,7 +204,7 @@ TEST(ScenarioGood, FullFixtureReadsEveryKey) {
 
   EXPECT_EQ(s.planner.type, PlannerKind::kIgpmp2);
   const Igpmp2Settings& g = s.planner.igpmp2;
-  EXPECT_EQ(g.support_states, 80);
+  EXPECT_EQ(g.intervals, 80);
   EXPECT_DOUBLE_EQ(g.qc, 2.0);
   EXPECT_DOUBLE_EQ(g.obstacle_sigma, 0.05);
   EXPECT_DOUBLE_EQ(g.obstacle_epsilon, 0.2);
@@ -272,7 +272,7 @@ TEST(ScenarioWriter, EveryScenarioWrittenOutLoadsBackToTheSameScenario) {
     EXPECT_EQ(back.risk.cost.beta, original.risk.cost.beta);
     EXPECT_EQ(back.risk.alpha_plan.has_value(), original.risk.alpha_plan.has_value());
     EXPECT_EQ(back.planner.bitstar.trigger_beta, original.planner.bitstar.trigger_beta);
-    EXPECT_EQ(back.planner.igpmp2.support_states, original.planner.igpmp2.support_states);
+    EXPECT_EQ(back.planner.igpmp2.intervals, original.planner.igpmp2.intervals);
     EXPECT_EQ(back.expect.max_hazard, original.expect.max_hazard);
     EXPECT_EQ(back.outputs.snapshot_steps, original.outputs.snapshot_steps);
   }
@@ -322,13 +322,13 @@ TEST(ScenarioGood, SnapshotCountAndShortFormsAreRead) {
                                   "goal: {position: [3, 2]}\n"
                                   "outputs: {snapshots: 7}\n"
                                   "risk: {beta: 0.2, alpha: 12}\n"
-                                  "planner: {igpmp2: {support_states: 0x10}}\n");
+                                  "planner: {igpmp2: {intervals: 0x10}}\n");
   const Scenario s = loadScenario(file.string());
   EXPECT_TRUE(s.outputs.snapshot_steps.empty());
   EXPECT_EQ(s.outputs.snapshot_count, 7);
-  EXPECT_NEAR(s.planner.bitstar.trigger_beta, 0.2 / 5.0, kTolerance);  // follows beta
+  EXPECT_NEAR(s.planner.bitstar.trigger_beta, 0.2 / 2.0, kTolerance);  // follows beta
   EXPECT_DOUBLE_EQ(s.expect.max_hazard, 12.0);                         // follows alpha
-  EXPECT_EQ(s.planner.igpmp2.support_states, 16);
+  EXPECT_EQ(s.planner.igpmp2.intervals, 16);
 }
 
 TEST(ScenarioGood, BuildWorldRasterisesPrimitivesOverTheBounds) {

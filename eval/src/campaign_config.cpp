@@ -1,12 +1,13 @@
 // Campaign file loader (docs/campaigns.md).
 //
 // Decisions:
-// - Strict in the scenario loader's way (core/src/scenario.cpp): unknown and duplicate keys,
+// - Strict by yaml_reader.h, the reader every loader shares: unknown and duplicate keys,
 //   wrong types, quoted numbers and non-finite values are errors reported as
 //   `file:line:col: key.path: message`; a missing key is reported at its parent's line.
-// - A variant's overrides use the scenario file's own key names, and the resulting scenario
-//   is checked by checkScenarioValues with the overridden keys located in the campaign file,
-//   so one set of range checks serves both files.
+// - A variant's `planner:` and `risk:` are read by the scenario file's own section readers
+//   (scenario_sections.h) over the base scenario's, and the resulting scenario is checked by
+//   checkScenarioValues with the written keys located in the campaign file, so one reader and
+//   one set of range checks serve both files.
 // - Fingerprints are FNV-1a hashes of the YAML re-emitted by yaml-cpp (comments and layout do
 //   not count), so reformatting a campaign file does not invalidate its results, while any
 //   changed value does.
@@ -22,7 +23,8 @@
 #include <sstream>
 
 #include "riskplan/scenario/text_input.h"
-#include "riskplan/scenario/yaml_document.h"
+#include "riskplan/scenario/scenario_sections.h"
+#include "riskplan/scenario/yaml_reader.h"
 #include "riskplan/core/version.h"
 #include "riskplan/core/format.h"
 #include "riskplan/eval/campaign.h"
@@ -53,97 +55,19 @@ std::string emit(const YAML::Node& node) {
   return emitter.c_str();
 }
 
-// Location-recording reader of one YAML map (the scenario loader's Section, for campaigns).
-class Reader {
+// The campaign file's reader: yaml_reader.h's strict reading, plus the {min, max} ranges.
+class Reader : public YamlReader {
  public:
-  explicit Reader(CampaignConfig* config) : config_(*config) {}
-
-  [[noreturn]] void fail(const std::string& path, const std::string& message) const {
-    throw ScenarioError(config_.locate(path), path, message);
-  }
-  [[noreturn]] void failAt(const YAML::Node& node, const std::string& path,
-                           const std::string& message) const {
-    throw ScenarioError(locationOf(config_.file, node.Mark()), path, message);
-  }
-  void record(const std::string& path, const YAML::Node& node) {
-    config_.locations[path] = locationOf(config_.file, node.Mark());
-  }
-
-  // A map's entries, keys checked against allowed (unknown and duplicate keys are errors).
-  std::map<std::string, YAML::Node> section(const YAML::Node& node, const std::string& path,
-                                            const std::vector<std::string>& allowed) {
-    if (!node.IsMap()) {
-      fail(path, "expected a map with keys " + joinNames(allowed) + ", got " + describe(node));
-    }
-    std::map<std::string, YAML::Node> values;
-    for (const auto& entry : node) {
-      const YAML::Node key = entry.first;
-      if (!key.IsScalar()) failAt(key, path, "keys must be plain names, got " + describe(key));
-      const std::string name = key.Scalar();
-      const std::string key_path = childPath(path, name);
-      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
-        std::string message = "unknown key";
-        const std::string closest = closestName(name, allowed);
-        if (!closest.empty()) message += " (did you mean '" + closest + "'?)";
-        failAt(key, key_path, message + "; allowed keys: " + joinNames(allowed));
-      }
-      if (values.count(name)) {
-        failAt(key, key_path,
-               "duplicate key (first written at line " +
-                   std::to_string(config_.locate(key_path).line) + ")");
-      }
-      record(key_path, key);
-      values[name] = entry.second;
-    }
-    return values;
-  }
-
-  // A scalar of the key's type (yaml_document.h: scalarValue), or the key's error.
-  template <typename T>
-  void parse(const YAML::Node& node, const std::string& path, T* out) const {
-    const std::string error = scalarValue(node, out);
-    if (!error.empty()) fail(path, error);
-  }
-  void parse(const YAML::Node& node, const std::string& path, Eigen::Vector2d* out) {
-    if (!node.IsSequence() || node.size() != 2) {
-      fail(path, "expected [x, y] (a list of 2 numbers), got " + describe(node));
-    }
-    for (std::size_t i = 0; i < 2; ++i) {
-      record(elementPath(path, i), node[i]);
-      parse(node[i], elementPath(path, i), &(*out)[static_cast<Eigen::Index>(i)]);
-    }
-  }
-  template <typename T>
-  bool read(const std::map<std::string, YAML::Node>& s, const std::string& parent,
-            const std::string& key, T* out) {
-    const auto it = s.find(key);
-    if (it == s.end()) return false;
-    parse(it->second, childPath(parent, key), out);
-    return true;
-  }
-  template <typename T>
-  void readOptional(const std::map<std::string, YAML::Node>& s, const std::string& parent,
-                    const std::string& key, std::optional<T>* out) {
-    T value{};
-    if (read(s, parent, key, &value)) *out = value;
-  }
-  const YAML::Node& require(const std::map<std::string, YAML::Node>& s, const std::string& parent,
-                            const std::string& key, const std::string& why = "") const {
-    const auto it = s.find(key);
-    if (it == s.end()) {
-      throw ScenarioError(config_.locate(parent), childPath(parent, key),
-                          "missing required key" + (why.empty() ? "" : " (" + why + ")"));
-    }
-    return it->second;
-  }
+  explicit Reader(CampaignConfig* config)
+      : YamlReader(config->file, &config->locations), config_(*config) {}
 
   // A number, or {min: a, max: b} to draw it from.
   ValueRange range(const YAML::Node& node, const std::string& path) {
     ValueRange r;
     if (node.IsMap()) {
       const auto s = section(node, path, {"min", "max"});
-      parse(require(s, path, "min"), childPath(path, "min"), &r.min);
-      parse(require(s, path, "max"), childPath(path, "max"), &r.max);
+      parse(s.require("min"), childPath(path, "min"), &r.min);
+      parse(s.require("max"), childPath(path, "max"), &r.max);
       if (r.max < r.min) {
         fail(childPath(path, "max"),
              "must be >= min = " + formatNumber(r.min) + ", got " + formatNumber(r.max));
@@ -159,8 +83,8 @@ class Reader {
     BoxRange b;
     if (node.IsMap()) {
       const auto s = section(node, path, {"min", "max"});
-      parse(require(s, path, "min"), childPath(path, "min"), &b.min);
-      parse(require(s, path, "max"), childPath(path, "max"), &b.max);
+      parse(s.require("min"), childPath(path, "min"), &b.min);
+      parse(s.require("max"), childPath(path, "max"), &b.max);
       for (int k = 0; k < 2; ++k) {
         if (b.max[k] < b.min[k]) {
           fail(elementPath(childPath(path, "max"), static_cast<std::size_t>(k)),
@@ -178,7 +102,7 @@ class Reader {
   void parseRoot(const YAML::Node& root);
 
  private:
-  PoseRule parsePose(const std::map<std::string, YAML::Node>& top, const std::string& key);
+  PoseRule parsePose(const YamlSection& top, const std::string& key);
   HazardRule parseHazard(const YAML::Node& node);
   CampaignVariant parseVariant(const YAML::Node& node, const std::string& path);
 
@@ -190,11 +114,11 @@ void Reader::parseRoot(const YAML::Node& root) {
   const auto top = section(root, "",
                            {"name", "description", "base_scenario", "episodes", "seed", "max_draws",
                             "start", "goal", "min_distance", "hazard", "oracle", "variants"});
-  if (!read(top, "", "name", &config_.name)) config_.name = fs::path(config_.file).stem().string();
-  read(top, "", "description", &config_.description);
+  if (!top.read("name", &config_.name)) config_.name = fs::path(config_.file).stem().string();
+  top.read("description", &config_.description);
 
   std::string base;
-  parse(require(top, "", "base_scenario", "the scenario file every episode starts from"),
+  parse(top.require("base_scenario", "the scenario file every episode starts from"),
         "base_scenario", &base);
   if (base.empty()) fail("base_scenario", "must name a scenario file");
   const fs::path resolved = fs::path(base).is_absolute()
@@ -208,30 +132,30 @@ void Reader::parseRoot(const YAML::Node& root) {
   config_.base = loadScenario(config_.base_scenario_path);  // its own errors name its lines
   validateScenario(config_.base, buildWorld(config_.base));
 
-  parse(require(top, "", "episodes"), "episodes", &config_.episodes);
+  parse(top.require("episodes"), "episodes", &config_.episodes);
   if (config_.episodes < 1 || config_.episodes > kMaxEpisodes) {
     fail("episodes", "must be in [1, " + std::to_string(kMaxEpisodes) + "], got " +
                          std::to_string(config_.episodes));
   }
-  read(top, "", "seed", &config_.seed);
-  if (read(top, "", "max_draws", &config_.max_draws) && config_.max_draws < 1) {
+  top.read("seed", &config_.seed);
+  if (top.read("max_draws", &config_.max_draws) && config_.max_draws < 1) {
     fail("max_draws", "must be >= 1, got " + std::to_string(config_.max_draws));
   }
-  if (top.count("start")) config_.start = parsePose(top, "start");
-  if (top.count("goal")) config_.goal = parsePose(top, "goal");
-  if (read(top, "", "min_distance", &config_.min_distance_m) && config_.min_distance_m < 0.0) {
+  if (top.has("start")) config_.start = parsePose(top, "start");
+  if (top.has("goal")) config_.goal = parsePose(top, "goal");
+  if (top.read("min_distance", &config_.min_distance_m) && config_.min_distance_m < 0.0) {
     fail("min_distance", "must be >= 0, got " + formatNumber(config_.min_distance_m));
   }
-  if (top.count("hazard")) config_.hazard = parseHazard(top.at("hazard"));
-  if (top.count("oracle")) {
-    const auto s = section(top.at("oracle"), "oracle",
+  if (top.has("hazard")) config_.hazard = parseHazard(top.get("hazard"));
+  if (top.has("oracle")) {
+    const auto s = section(top.get("oracle"), "oracle",
                            {"spacing", "margin", "noise_ratio", "alpha_margin", "grid_resolution"});
     OracleSettings& o = config_.oracle;
-    read(s, "oracle", "spacing", &o.spacing);
-    read(s, "oracle", "margin", &o.margin);
-    read(s, "oracle", "noise_ratio", &o.noise_ratio);
-    read(s, "oracle", "grid_resolution", &o.grid_resolution_m);
-    if (read(s, "oracle", "alpha_margin", &o.alpha_margin) &&
+    s.read("spacing", &o.spacing);
+    s.read("margin", &o.margin);
+    s.read("noise_ratio", &o.noise_ratio);
+    s.read("grid_resolution", &o.grid_resolution_m);
+    if (s.read("alpha_margin", &o.alpha_margin) &&
         !(o.alpha_margin >= 0.0 && o.alpha_margin < 1.0)) {
       fail("oracle.alpha_margin", "must be in [0, 1), got " + formatNumber(o.alpha_margin));
     }
@@ -243,7 +167,7 @@ void Reader::parseRoot(const YAML::Node& root) {
     }
   }
 
-  const YAML::Node& variants = require(top, "", "variants", "the planner settings to compare");
+  const YAML::Node& variants = top.require("variants", "the planner settings to compare");
   if (!variants.IsSequence() || variants.size() == 0) {
     fail("variants", "expected a non-empty list of planner variants, got " + describe(variants));
   }
@@ -264,9 +188,11 @@ void Reader::parseRoot(const YAML::Node& root) {
 
   // The episode family: everything but the count, the variants and the labels.
   YAML::Node family(YAML::NodeType::Map);
-  for (const auto& [key, value] : top) {
+  std::vector<std::string> keys = top.keys();
+  std::sort(keys.begin(), keys.end());  // key order, as the fingerprints have always been made
+  for (const std::string& key : keys) {
     if (key != "episodes" && key != "variants" && key != "name" && key != "description") {
-      family[key] = value;
+      family[key] = top.get(key);
     }
   }
   std::ifstream base_in(config_.base_scenario_path);
@@ -283,10 +209,10 @@ void Reader::parseRoot(const YAML::Node& root) {
                   versionString() + "\n--- map\n" + config_.base.map.map_server);
 }
 
-PoseRule Reader::parsePose(const std::map<std::string, YAML::Node>& top, const std::string& key) {
-  const auto s = section(top.at(key), key, {"position", "heading", "clearance"});
+PoseRule Reader::parsePose(const YamlSection& top, const std::string& key) {
+  const auto s = section(top.get(key), key, {"position", "heading", "clearance"});
   PoseRule rule;
-  rule.position = box(require(s, key, "position"), childPath(key, "position"));
+  rule.position = box(s.require("position"), childPath(key, "position"));
   const WorldBounds& bounds = config_.base.world.bounds;
   const std::string position_path = childPath(key, "position");
   for (int k = 0; k < 2; ++k) {
@@ -297,13 +223,13 @@ PoseRule Reader::parsePose(const std::map<std::string, YAML::Node>& top, const s
                               formatNumber(bounds.max.y()) + "]");
     }
   }
-  if (s.count("heading")) {
+  if (s.has("heading")) {
     const std::string path = childPath(key, "heading");
     if (config_.base.robot.type != RobotType::kCar) {
       fail(path, "only a car has a heading (the base scenario's robot is " +
                      toString(config_.base.robot.type) + ")");
     }
-    const YAML::Node& node = s.at("heading");
+    const YAML::Node& node = s.get("heading");
     if (node.IsScalar() && !isQuoted(node) && node.Scalar() == kTowardsGoal) {
       rule.heading_rule = HeadingRule::kTowardsGoal;
     } else if (node.IsScalar() &&
@@ -315,7 +241,7 @@ PoseRule Reader::parsePose(const std::map<std::string, YAML::Node>& top, const s
       rule.heading_rule = HeadingRule::kRange;
     }
   }
-  if (read(s, key, "clearance", &rule.clearance_m) && rule.clearance_m < 0.0) {
+  if (s.read("clearance", &rule.clearance_m) && rule.clearance_m < 0.0) {
     fail(childPath(key, "clearance"), "must be >= 0, got " + formatNumber(rule.clearance_m));
   }
   return rule;
@@ -329,8 +255,8 @@ HazardRule Reader::parseHazard(const YAML::Node& node) {
   HazardRule rule;
   const HazardSource defaults;
   rule.width.min = rule.width.max = Eigen::Vector2d(defaults.width_x, defaults.width_y);
-  if (s.count("sources")) {
-    const ValueRange count = range(s.at("sources"), childPath(h, "sources"));
+  if (s.has("sources")) {
+    const ValueRange count = range(s.get("sources"), childPath(h, "sources"));
     if (count.min != std::floor(count.min) || count.max != std::floor(count.max)) {
       fail(childPath(h, "sources"), "source counts must be integers");
     }
@@ -341,24 +267,24 @@ HazardRule Reader::parseHazard(const YAML::Node& node) {
            "source counts must be in [0, " + std::to_string(kMaxSources) + "]");
     }
   }
-  rule.centre = box(require(s, h, "centre", "where the sources are drawn"), childPath(h, "centre"));
-  if (s.count("gain")) rule.gain = range(s.at("gain"), childPath(h, "gain"));
+  rule.centre = box(s.require("centre", "where the sources are drawn"), childPath(h, "centre"));
+  if (s.has("gain")) rule.gain = range(s.get("gain"), childPath(h, "gain"));
   if (!(rule.gain.min > 0.0)) fail(childPath(h, "gain"), "gains must be > 0");
-  if (s.count("width")) rule.width = box(s.at("width"), childPath(h, "width"));
+  if (s.has("width")) rule.width = box(s.get("width"), childPath(h, "width"));
   if (!(rule.width.min.minCoeff() > 0.0)) fail(childPath(h, "width"), "widths must be > 0");
-  if (s.count("phase")) rule.phase = range(s.at("phase"), childPath(h, "phase"));
+  if (s.has("phase")) rule.phase = range(s.get("phase"), childPath(h, "phase"));
   if (rule.phase.min < 0.0 || rule.phase.max > 1.0) {
     fail(childPath(h, "phase"), "phases must be in [0, 1]");
   }
-  if (s.count("orbit_radius")) {
-    rule.orbit_radius = range(s.at("orbit_radius"), childPath(h, "orbit_radius"));
+  if (s.has("orbit_radius")) {
+    rule.orbit_radius = range(s.get("orbit_radius"), childPath(h, "orbit_radius"));
   }
   if (rule.orbit_radius.min < 0.0) fail(childPath(h, "orbit_radius"), "must be >= 0");
-  readOptional(s, h, "max_endpoint_hazard", &rule.max_endpoint_hazard);
+  s.read("max_endpoint_hazard", &rule.max_endpoint_hazard);
   if (rule.max_endpoint_hazard && *rule.max_endpoint_hazard < 0.0) {
     fail(childPath(h, "max_endpoint_hazard"), "must be >= 0");
   }
-  readOptional(s, h, "near_line", &rule.near_line_m);
+  s.read("near_line", &rule.near_line_m);
   if (rule.near_line_m && !(*rule.near_line_m > 0.0))
     fail(childPath(h, "near_line"), "must be > 0");
   if (rule.near_line_m && rule.max_sources == 0) {
@@ -380,111 +306,68 @@ bool validName(const std::string& name) {
 CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& path) {
   CampaignVariant v;
   v.location = locationOf(config_.file, node.Mark());
-  const auto s = section(node, path, {"name", "planner", "risk"});
-  parse(require(s, path, "name"), childPath(path, "name"), &v.name);
+  const YamlSection s = section(node, path, {"name", "planner", "risk"});
+  s.readRequired("name", &v.name);
   if (!validName(v.name)) {
-    fail(childPath(path, "name"),
+    fail(s.path("name"),
          "variant names use letters, digits, '_', '-' and '.' only, got '" + v.name + "'");
   }
-  v.kind = config_.base.planner.type == PlannerKind::kBitStar ? VariantKind::kBitStar
-                                                              : VariantKind::kIgpmp2;
-  VariantOverrides& o = v.overrides;
-  auto note = [&](const std::string& scenario_key, const std::string& campaign_path) {
-    v.locations[scenario_key] = config_.locate(campaign_path);
-  };
-  std::map<std::string, YAML::Node> planner;
-  const std::string planner_path = childPath(path, "planner");
-  if (s.count("planner")) {
-    planner = section(s.at("planner"), planner_path, {"type", "igpmp2", "bitstar"});
-    if (planner.count("type")) {
-      std::string type;
-      parse(planner.at("type"), childPath(planner_path, "type"), &type);
-      if (type == "igpmp2") {
-        v.kind = VariantKind::kIgpmp2;
-      } else if (type == "bitstar") {
-        v.kind = VariantKind::kBitStar;
-      } else if (type == "oracle") {
-        v.kind = VariantKind::kOracle;
-      } else {
-        fail(childPath(planner_path, "type"),
-             "must be one of igpmp2, bitstar, oracle, got '" + type + "'");
-      }
-    }
-  }
+  const Scenario& base = config_.base;
+  v.kind = base.planner.type == PlannerKind::kBitStar ? VariantKind::kBitStar
+                                                      : VariantKind::kIgpmp2;
+  v.planner = base.planner;
+  v.risk = base.risk;
+  const std::string planner_path = s.path("planner");
   const std::string type_path = childPath(planner_path, "type");
-  if (v.kind == VariantKind::kBitStar && config_.base.robot.type != RobotType::kPoint) {
-    fail(s.count("planner") ? type_path : path,
+  auto written = [&](const std::string& campaign_path) {
+    return config_.locations.count(campaign_path) > 0;
+  };
+  if (s.has("risk")) {
+    // α, α_plan and the check's span are the mission's, the same for every variant.
+    readRiskSection(this, s.get("risk"), s.path("risk"), &v.risk,
+                    {"enabled", "metric", "beta", "gamma", "gradient", "sigma"});
+  }
+  if (s.has("planner")) {
+    const std::string type =
+        readPlannerSection(this, s.get("planner"), planner_path, &v.planner, {"oracle"});
+    if (type == "oracle") v.kind = VariantKind::kOracle;
+    if (type == "bitstar") v.kind = VariantKind::kBitStar;
+    if (type == "igpmp2") v.kind = VariantKind::kIgpmp2;
+  }
+  if (v.kind == VariantKind::kBitStar && base.robot.type != RobotType::kPoint) {
+    fail(s.has("planner") ? type_path : path,
          "BIT* plans for the point robot only (the base scenario's robot is " +
-             toString(config_.base.robot.type) + ")");
+             toString(base.robot.type) + ")");
   }
-  if (planner.count("igpmp2")) {
-    const std::string p = childPath(planner_path, "igpmp2");
-    if (v.kind == VariantKind::kBitStar) fail(p, "does not apply to a bitstar variant");
-    const auto g = section(planner.at("igpmp2"), p,
-                           {"support_states", "qc", "obstacle_sigma", "obstacle_epsilon",
-                            "interpolation_points", "max_iterations"});
-    readOptional(g, p, "support_states", &o.support_states);
-    readOptional(g, p, "qc", &o.qc);
-    readOptional(g, p, "obstacle_sigma", &o.obstacle_sigma);
-    readOptional(g, p, "obstacle_epsilon", &o.obstacle_epsilon);
-    readOptional(g, p, "interpolation_points", &o.interpolation_points);
-    readOptional(g, p, "max_iterations", &o.igpmp2_max_iterations);
-    for (const auto& [key, value] : g) note("planner.igpmp2." + key, childPath(p, key));
+  const std::string igpmp2_path = childPath(planner_path, "igpmp2");
+  const std::string bitstar_path = childPath(planner_path, "bitstar");
+  if (written(igpmp2_path) && v.kind == VariantKind::kBitStar) {
+    fail(igpmp2_path, "does not apply to a bitstar variant");
   }
-  if (planner.count("bitstar")) {
-    const std::string p = childPath(planner_path, "bitstar");
-    if (v.kind != VariantKind::kBitStar) fail(p, "applies to bitstar variants only");
-    const auto b = section(
-        planner.at("bitstar"), p,
-        {"budget_s", "max_iterations", "edge_resolution", "trigger_beta", "samples_per_batch"});
-    readOptional(b, p, "budget_s", &o.bitstar_budget_s);
-    readOptional(b, p, "max_iterations", &o.bitstar_max_iterations);
-    readOptional(b, p, "edge_resolution", &o.bitstar_edge_resolution);
-    readOptional(b, p, "trigger_beta", &o.bitstar_trigger_beta);
-    readOptional(b, p, "samples_per_batch", &o.bitstar_samples_per_batch);
-    for (const auto& [key, value] : b) note("planner.bitstar." + key, childPath(p, key));
+  if (written(bitstar_path) && v.kind != VariantKind::kBitStar) {
+    fail(bitstar_path, "applies to bitstar variants only");
   }
-  if (planner.count("type")) {
-    note("planner.type", type_path);
-    note("planner", planner_path);
-  }
-  if (s.count("risk")) {
-    const std::string p = childPath(path, "risk");
-    const auto r =
-        section(s.at("risk"), p, {"enabled", "metric", "beta", "gamma", "gradient", "sigma"});
-    if (v.kind == VariantKind::kOracle) {
-      for (const char* key : {"enabled", "metric", "beta", "gradient"}) {
-        if (r.count(key)) {
-          fail(childPath(p, key),
-               "does not apply to the oracle: it plans with the expectation of the true field");
-        }
+  const std::string risk_path = s.path("risk");
+  if (v.kind == VariantKind::kOracle) {
+    for (const char* key : {"enabled", "metric", "beta", "gradient"}) {
+      if (written(childPath(risk_path, key))) {
+        fail(childPath(risk_path, key),
+             "does not apply to the oracle: it plans with the expectation of the true field");
       }
     }
-    readOptional(r, p, "enabled", &o.risk_enabled);
-    if (r.count("metric")) {
-      std::string text;
-      parse(r.at("metric"), childPath(p, "metric"), &text);
-      try {
-        o.metric = parseRiskMetricKind(text);
-      } catch (const std::invalid_argument& e) {
-        fail(childPath(p, "metric"), e.what());
-      }
-    }
-    readOptional(r, p, "beta", &o.beta);
-    readOptional(r, p, "gamma", &o.gamma);
-    if (r.count("gradient")) {
-      std::string text;
-      parse(r.at("gradient"), childPath(p, "gradient"), &text);
-      if (text == "exact") {
-        o.gradient = RiskGradientForm::kExact;
-      } else if (text == "conservative") {
-        o.gradient = RiskGradientForm::kConservative;
-      } else {
-        fail(childPath(p, "gradient"), "must be one of exact, conservative, got '" + text + "'");
-      }
-    }
-    readOptional(r, p, "sigma", &o.risk_sigma);
-    for (const auto& [key, value] : r) note("risk." + key, childPath(p, key));
+  }
+  // β′ follows a new β unless someone wrote it, as in a scenario file.
+  if (written(childPath(risk_path, "beta")) && !written(childPath(bitstar_path, "trigger_beta")) &&
+      !base.locations.count("planner.bitstar.trigger_beta")) {
+    v.planner.bitstar.trigger_beta = kDefaultTriggerBetaFraction * v.risk.cost.beta;
+  }
+  // Every key the variant wrote, as the scenario key it sets → its campaign line.
+  const std::string prefix = path + ".";
+  for (const auto& [campaign_path, where] : config_.locations) {
+    if (campaign_path.rfind(prefix, 0) != 0) continue;
+    const std::string scenario_key = campaign_path.substr(prefix.size());
+    if (scenario_key == "name") continue;
+    v.locations[scenario_key] = where;
   }
   v.fingerprint = fingerprint(emit(node));
   return v;

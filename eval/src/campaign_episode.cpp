@@ -482,35 +482,10 @@ Scenario episodeScenario(const CampaignConfig& config, int episode) {
 Scenario variantScenario(const CampaignConfig& config, const Scenario& episode_scenario,
                          std::size_t variant) {
   const CampaignVariant& v = config.variants.at(variant);
-  const VariantOverrides& o = v.overrides;
   Scenario s = episode_scenario;
+  s.planner = v.planner;
+  s.risk = v.risk;
   s.planner.type = v.kind == VariantKind::kBitStar ? PlannerKind::kBitStar : PlannerKind::kIgpmp2;
-  if (o.risk_enabled) s.risk.enabled = *o.risk_enabled;
-  if (o.metric) s.risk.cost.metric = *o.metric;
-  if (o.beta) {
-    s.risk.cost.beta = *o.beta;
-    // The loader's default for β′ is β/5; keep it when β changes and β′ was never written.
-    if (!o.bitstar_trigger_beta &&
-        !episode_scenario.locations.count("planner.bitstar.trigger_beta")) {
-      s.planner.bitstar.trigger_beta = *o.beta / 5.0;
-    }
-  }
-  if (o.gamma) s.risk.cost.gamma = *o.gamma;
-  if (o.gradient) s.risk.cost.gradient_form = *o.gradient;
-  if (o.risk_sigma) s.risk.sigma = *o.risk_sigma;
-  Igpmp2Settings& g = s.planner.igpmp2;
-  if (o.support_states) g.support_states = *o.support_states;
-  if (o.qc) g.qc = *o.qc;
-  if (o.obstacle_sigma) g.obstacle_sigma = *o.obstacle_sigma;
-  if (o.obstacle_epsilon) g.obstacle_epsilon = *o.obstacle_epsilon;
-  if (o.interpolation_points) g.interpolation_points = *o.interpolation_points;
-  if (o.igpmp2_max_iterations) g.max_iterations = *o.igpmp2_max_iterations;
-  BitStarSettings& b = s.planner.bitstar;
-  if (o.bitstar_budget_s) b.budget_s = *o.bitstar_budget_s;
-  if (o.bitstar_max_iterations) b.max_iterations = *o.bitstar_max_iterations;
-  if (o.bitstar_edge_resolution) b.edge_resolution = *o.bitstar_edge_resolution;
-  if (o.bitstar_trigger_beta) b.trigger_beta = *o.bitstar_trigger_beta;
-  if (o.bitstar_samples_per_batch) b.samples_per_batch = *o.bitstar_samples_per_batch;
   if (v.kind == VariantKind::kOracle) {
     s.risk.enabled = true;
     s.risk.cost.metric = RiskMetricKind::kExpectation;

@@ -67,7 +67,7 @@ const BitStarPlannerSettings& validated(const BitStarPlannerSettings& s, const R
 
 ReplanTriggerParameters triggerParameters(const RiskCost& risk, double trigger_beta) {
   const double beta = risk.parameters().beta;
-  return {risk.parameters().metric, beta, trigger_beta == 0.0 ? 0.5 * beta : trigger_beta};
+  return {risk.parameters().metric, beta, trigger_beta == 0.0 ? kDefaultTriggerBetaFraction * beta : trigger_beta};
 }
 
 Eigen::Vector2d toEigen(const ob::State* state) {

@@ -98,7 +98,7 @@ std::string progressLine(const StepRecord& r, const Scenario& s, int planned_ste
 OptimizerSettings optimizerSettings(const Scenario& s, int configuration_dim) {
   const Igpmp2Settings& p = s.planner.igpmp2;
   OptimizerSettings o;
-  o.num_intervals = p.support_states;
+  o.num_intervals = p.intervals;
   o.total_time_s = s.duration_s;
   o.qc = p.qc * Eigen::MatrixXd::Identity(configuration_dim, configuration_dim);
   o.obstacle_sigma = p.obstacle_sigma;
@@ -184,7 +184,7 @@ ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& o
   e.mission_time_limit_s = scenario.mission_time_limit_s.value_or(3.0 * scenario.duration_s);
   e.supervisor.decision_period_s =
       scenario.planner.type == PlannerKind::kIgpmp2
-          ? scenario.duration_s / scenario.planner.igpmp2.support_states
+          ? scenario.duration_s / scenario.planner.igpmp2.intervals
           : (scenario.sensor.spacing > 0.0 ? scenario.sensor.spacing : 0.1) / nominalSpeed(scenario);
   e.supervisor.retreat_speed_mps = 0.5 * nominalSpeed(scenario);
   e.supervisor.retreat_step_m = e.supervisor.retreat_speed_mps * e.supervisor.decision_period_s;
@@ -225,7 +225,7 @@ EpisodeResult replayScenario(const Scenario& scenario, const ReplayOptions& opti
   RunRecorder recorder(options.out_dir, description, *setup.world, setup.hazard);
 
   const int planned_steps = scenario.planner.type == PlannerKind::kIgpmp2
-                                ? scenario.planner.igpmp2.support_states
+                                ? scenario.planner.igpmp2.intervals
                                 : 0;
   EpisodeResult result = runEpisode(
       *setup.world, setup.robot, setup.hazard, setup.start, setup.episode, setup.gp, *setup.risk,

@@ -122,7 +122,7 @@ std::string scenarioYaml(const Scenario& s, const std::string& header) {
   const Igpmp2Settings& g = s.planner.igpmp2;
   const BitStarSettings& b = s.planner.bitstar;
   out << "planner:\n  type: " << (s.planner.type == PlannerKind::kIgpmp2 ? "igpmp2" : "bitstar")
-      << "\n  igpmp2:\n    support_states: " << g.support_states << "\n    qc: " << number(g.qc)
+      << "\n  igpmp2:\n    intervals: " << g.intervals << "\n    qc: " << number(g.qc)
       << "\n    obstacle_sigma: " << number(g.obstacle_sigma)
       << "\n    obstacle_epsilon: " << number(g.obstacle_epsilon)
       << "\n    interpolation_points: " << g.interpolation_points

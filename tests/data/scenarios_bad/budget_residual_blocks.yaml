@@ -2,4 +2,4 @@
 world: {min: [0, 0], max: [10, 10]}
 start: {position: [1, 1]}
 goal: {position: [9, 9]}
-planner: {igpmp2: {support_states: 900, interpolation_points: 1000}}
+planner: {igpmp2: {intervals: 900, interpolation_points: 1000}}

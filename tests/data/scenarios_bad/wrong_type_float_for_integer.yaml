@@ -1,7 +1,7 @@
-# expect: 7 planner.igpmp2.support_states expected an integer, got '50.5'
+# expect: 7 planner.igpmp2.intervals expected an integer, got '50.5'
 world: {min: [0, 0], max: [10, 10]}
 start: {position: [1, 1]}
 goal: {position: [9, 9]}
 planner:
   igpmp2:
-    support_states: 50.5
+    intervals: 50.5

@@ -42,7 +42,7 @@ risk:
 planner:
   type: igpmp2  # bitstar plans for the point robot only; planner.bitstar is read, not used
   igpmp2:
-    support_states: 80
+    intervals: 80
     qc: 2.0
     obstacle_sigma: 0.05
     obstacle_epsilon: 0.2

@@ -83,35 +83,14 @@ enum class VariantKind { kIgpmp2, kBitStar, kOracle };
 // "igpmp2" | "bitstar" | "oracle".
 std::string toString(VariantKind kind);
 
-// One planner setting to compare: overrides of the base scenario's risk and planner keys
-// (the same names and meanings as in a scenario file, docs/scenarios.md). Unset = the base
-// scenario's value.
-struct VariantOverrides {
-  std::optional<bool> risk_enabled;
-  std::optional<RiskMetricKind> metric;
-  std::optional<double> beta;
-  std::optional<double> gamma;
-  std::optional<RiskGradientForm> gradient;
-  std::optional<double> risk_sigma;
-  // planner.igpmp2
-  std::optional<int> support_states;
-  std::optional<double> qc;
-  std::optional<double> obstacle_sigma;
-  std::optional<double> obstacle_epsilon;
-  std::optional<int> interpolation_points;
-  std::optional<int> igpmp2_max_iterations;
-  // planner.bitstar
-  std::optional<double> bitstar_budget_s;
-  std::optional<int> bitstar_max_iterations;
-  std::optional<double> bitstar_edge_resolution;
-  std::optional<double> bitstar_trigger_beta;
-  std::optional<int> bitstar_samples_per_batch;
-};
-
+// One planner setting to compare: the base scenario's `planner:` and `risk:` with the
+// variant's entries read over them by the scenario file's own section readers
+// (scenario_sections.h), so the keys, names, defaults and checks are a scenario file's.
 struct CampaignVariant {
   std::string name;  // [A-Za-z0-9_.-]+, unique in the campaign
   VariantKind kind = VariantKind::kIgpmp2;
-  VariantOverrides overrides;
+  ScenarioPlanner planner;  // the planner keys every episode of this variant runs with
+  ScenarioRisk risk;        // likewise the risk keys (α, α_plan and check stay the base's)
   // Scenario key path ("risk.beta") → where the override is written in the campaign file,
   // so value errors of the resulting scenario point at the campaign line.
   std::map<std::string, SourceLocation> locations;
@@ -192,7 +171,7 @@ Scenario episodeScenario(const CampaignConfig& config, const EpisodeDraw& draw);
 // episodeScenario(config, drawEpisodes(config, {episode})[0]).
 Scenario episodeScenario(const CampaignConfig& config, int episode);
 
-// The episode scenario as variant v runs it (overrides applied, values checked). For the
+// The episode scenario as variant v runs it (its planner and risk keys, values checked). For the
 // oracle: the scenario the oracle's batch plan is made in (see runOracleEpisode).
 Scenario variantScenario(const CampaignConfig& config, const Scenario& episode_scenario,
                          std::size_t variant);

@@ -49,6 +49,9 @@ enum class BitStarObjective {
   kPathLength,        // J = ∫ ds: the shortest-path baseline, same planner and sampler
 };
 
+// β′ = this · β when BitStarPlannerSettings::trigger_beta is 0 (and a scenario's default).
+constexpr double kDefaultTriggerBetaFraction = 0.5;
+
 struct BitStarPlannerSettings {
   double budget_s = 3.0;   // T per (re)plan, s (the paper's value)
   int max_iterations = 0;  // BIT* iterations per (re)plan; 0 = no cap
@@ -61,7 +64,7 @@ struct BitStarPlannerSettings {
   double reference_spacing_m = 0.05;  // spacing of the dense reference and trigger points
   double clearance_margin_m = 0.05;   // SDF clearance beyond the bounding radius
   double motion_check_resolution_m = 0.02;
-  // β′ < β of the planner's RiskCost; 0 = β/2. Experiment 1 (12 seeds, 5000 iterations):
+  // β′ < β of the planner's RiskCost; 0 = kDefaultTriggerBetaFraction · β = β/2. Experiment 1 (12 seeds, 5000 iterations):
   // β′ = 0.01 let the robot reach true g up to 31.8 > α = 30 on 2 seeds, since under the
   // prior r_0.01 = 53 is far above the r_0.05 = 41 the plan was costed with; β′ = 0.025
   // kept every run below 27.3.

@@ -23,8 +23,9 @@ namespace riskplan {
 
 struct OptimizerSettings {
   // Trajectory shape, used by TrajectoryOptimizer::initialTrajectory only; optimize() takes N
-  // and Δ from the trajectory it is given. 49 intervals = the reference problem's 50 states.
-  int num_intervals = 49;      // N
+  // and Δ from the trajectory it is given. 50 intervals (51 support states): every scenario
+  // and campaign in docs/results.md was measured with it.
+  int num_intervals = 50;      // N
   double total_time_s = 10.0;  // T, s
 
   // GP prior power-spectral density Qc (d×d, SPD); empty means the identity.
@@ -39,7 +40,10 @@ struct OptimizerSettings {
   // Risk: residual (f − 1)/σ_risk at the same points as the obstacle checks. Only used when
   // the optimiser was given a RiskCost.
   bool use_risk = true;
-  double risk_sigma = 0.05;  // σ_risk, dimensionless
+  // 0.1: every closed-loop result in docs/results.md ran with it (scenario default); 0.05 was
+  // the optimiser's own default before, never measured in the closed loop (docs/results.md,
+  // "σ_risk").
+  double risk_sigma = 0.1;  // σ_risk, dimensionless
   bool risk_at_interpolated_points = true;
 
   // Car only: (ẏ cos θ − ẋ sin θ)/σ_nh at every free support state. 1e-2 rather than the
@@ -50,7 +54,7 @@ struct OptimizerSettings {
 
   // Optional planar speed limit: max(0, |v| − v_max)/σ_v at every free support state.
   std::optional<double> max_speed_mps;
-  double speed_sigma = 0.01;  // σ_v, m/s
+  double speed_sigma = 0.1;  // σ_v, m/s (the value the scenarios and campaigns ran with)
 
   // initialTrajectory bends the straight line by this much (m, sin profile, to the line's
   // left) so that the reference problem, whose line runs through the obstacle's centre where

@@ -25,32 +25,17 @@
 #include "riskplan/core/world.h"
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/gp/risk_cost.h"
+#include "riskplan/optim/bitstar_planner.h"
+#include "riskplan/optim/trajectory_optimizer.h"
+#include "riskplan/scenario/input_error.h"
 
 namespace riskplan {
 
-// A place in a scenario file; line and column are 1-based, 0 when unknown (a scenario built
-// in code, or a value that was defaulted).
-struct SourceLocation {
-  std::string file;
-  int line = 0;
-  int column = 0;
-};
-
-// what() is one line: "file:line:col: key.path: message" (the location part shrinks to
-// "file: " when the line is unknown, the key part disappears for document-level errors).
-class ScenarioError : public std::runtime_error {
- public:
-  ScenarioError(SourceLocation location, std::string key_path, std::string message);
-
-  const SourceLocation& location() const { return location_; }
-  const std::string& keyPath() const { return key_path_; }
-  const std::string& message() const { return message_; }  // without location and key
-
- private:
-  SourceLocation location_;
-  std::string key_path_;
-  std::string message_;
-};
+// The library's defaults, which the scenario keys of the planners and risk share.
+inline const OptimizerSettings& defaultOptimizerSettings() {
+  static const OptimizerSettings defaults;
+  return defaults;
+}
 
 // `world:` — the rectangle the robot must stay in and the grid the SDF is built on.
 struct ScenarioWorld {
@@ -99,7 +84,7 @@ struct ScenarioGp {
 struct ScenarioRisk {
   bool enabled = true;      // false: a risk-unaware run (obstacles and smoothness only)
   RiskCostParameters cost;  // metric, beta, alpha, gamma, gradient
-  double sigma = 0.1;       // σ_risk of the risk residual (f − 1)/σ_risk
+  double sigma = defaultOptimizerSettings().risk_sigma;  // σ_risk of the residual (f − 1)/σ_risk
   // α_plan ≤ α: the knee of the planners' risk cost, below the plan check's bound α so plans
   // keep a margin. Absent: α − kAlphaPlanMarginFraction·(α − prior risk), see alphaPlan().
   std::optional<double> alpha_plan;
@@ -110,30 +95,30 @@ constexpr double kAlphaPlanMarginFraction = 0.1;
 
 enum class PlannerKind { kIgpmp2, kBitStar };
 
-// `planner.igpmp2:`
+// `planner.igpmp2:` — the keys of the optimiser's OptimizerSettings (optim/trajectory_optimizer.h)
+// that a scenario may set, with its defaults: the library and a scenario file give the same
+// planner. optimizerSettings() (scenario_runner.h) maps them back.
 struct Igpmp2Settings {
-  int support_states = 50;           // N, the number of intervals: N + 1 support states, Δ = T/N
-  double qc = 1.0;                   // Qc = qc·I, the prior's acceleration power spectral density
-  double obstacle_sigma = 0.1;       // σ_obs
-  double obstacle_epsilon = 0.3;     // ε, m: safety margin of the hinge
-  int interpolation_points = 5;      // obstacle/risk checks inside each interval
-  // σ_nh (car). 1e-2 rather than 1e-3 (docs/math.md#nonholonomic): the batch benchmark gives
-  // the same plan (slip 0.024 rad) in a third of the LM iterations.
-  double nonholonomic_sigma = 1e-2;
-  double velocity_sigma = 0.1;       // m/s, σ of the speed-limit hinge (robot.max_speed set)
-  int max_iterations = 100;          // Ceres iterations per (re)plan
-  // SPARSE_NORMAL_CHOLESKY (SuiteSparse) by default: the benchmark in bench/bench_batch_planner
-  // measures it faster than DENSE_QR on 50-state trajectories.
-  ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;  // or DENSE_QR
+  int intervals = defaultOptimizerSettings().num_intervals;  // N: N + 1 support states, Δ = T/N
+  double qc = 1.0;  // Qc = qc·I (OptimizerSettings' empty Qc is the identity)
+  double obstacle_sigma = defaultOptimizerSettings().obstacle_sigma;        // σ_obs
+  double obstacle_epsilon = defaultOptimizerSettings().obstacle_epsilon_m;  // ε, m
+  int interpolation_points = defaultOptimizerSettings().interpolation_points;
+  double nonholonomic_sigma = defaultOptimizerSettings().nonholonomic_sigma;  // σ_nh (car)
+  double velocity_sigma = defaultOptimizerSettings().speed_sigma;  // m/s, speed-limit hinge
+  int max_iterations = defaultOptimizerSettings().max_iterations;  // Ceres iterations per solve
+  ceres::LinearSolverType linear_solver = defaultOptimizerSettings().linear_solver;
 };
 
-// `planner.bitstar:`
+// `planner.bitstar:` — the keys of BitStarPlannerSettings (optim/bitstar_planner.h), with its
+// defaults.
 struct BitStarSettings {
-  double budget_s = 3.0;          // T, wall-clock budget per (re)plan
-  int max_iterations = 0;         // 0: budget only
-  double edge_resolution = 0.05;  // m between risk-cost samples along an edge
-  double trigger_beta = 0.01;     // β′ < risk.beta of the replanning trigger; default β/5
-  int samples_per_batch = 100;
+  double budget_s = BitStarPlannerSettings{}.budget_s;  // T, wall-clock budget per (re)plan
+  int max_iterations = BitStarPlannerSettings{}.max_iterations;  // 0: budget only
+  double edge_resolution = RiskLineIntegralSettings{}.resolution_m;  // m between risk samples
+  // β′ < risk.beta of the replanning trigger; the loader sets kDefaultTriggerBetaFraction · β.
+  double trigger_beta = kDefaultTriggerBetaFraction * RiskCostParameters{}.beta;
+  int samples_per_batch = static_cast<int>(BitStarPlannerSettings{}.samples_per_batch);
 };
 
 // `planner:`
@@ -184,7 +169,9 @@ struct Scenario {
 
   // Where key_path ("risk.beta", "map.circles[2].radius") or, failing that, its nearest
   // written ancestor was written; {file, 0, 0} when none was.
-  SourceLocation locate(const std::string& key_path) const;
+  SourceLocation locate(const std::string& key_path) const {
+    return locateKey(file, locations, key_path);
+  }
 };
 
 // Parses and checks a scenario file; relative paths inside it are resolved against its

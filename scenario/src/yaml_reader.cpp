@@ -1,7 +1,8 @@
-#include "riskplan/scenario/yaml_document.h"
+#include "riskplan/scenario/yaml_reader.h"
 
 #include <yaml-cpp/eventhandler.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -68,14 +69,6 @@ std::string describe(const YAML::Node& node) {
   return "an undefined value";
 }
 
-std::string childPath(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
-}
-
-std::string elementPath(const std::string& parent, std::size_t index) {
-  return parent + "[" + std::to_string(index) + "]";
-}
-
 std::string scalarValue(const YAML::Node& node, double* out) {
   double value = 0.0;
   if (!node.IsScalar() || isQuoted(node) || !YAML::convert<double>::decode(node, value)) {
@@ -121,6 +114,42 @@ std::string scalarValue(const YAML::Node& node, std::string* out) {
   if (!node.IsScalar()) return "expected a string, got " + describe(node);
   *out = node.Scalar();
   return "";
+}
+
+YamlSection::YamlSection(YamlReader* reader, const YAML::Node& node, std::string path,
+                         const std::vector<std::string>& allowed,
+                         const std::map<std::string, std::string>& renamed)
+    : reader_(reader), path_(std::move(path)) {
+  if (!node.IsMap()) {
+    reader_->fail(path_,
+                  "expected a map with keys " + joinNames(allowed) + ", got " + describe(node));
+  }
+  for (const auto& entry : node) {
+    // Copies: the iterator yields a temporary pair, so references into it would dangle.
+    const YAML::Node key = entry.first;
+    if (!key.IsScalar()) {
+      reader_->failAt(key, path_, "keys must be plain names, got " + describe(key));
+    }
+    const std::string name = key.Scalar();
+    const std::string key_path = childPath(path_, name);
+    if (const auto old = renamed.find(name); old != renamed.end()) {
+      reader_->failAt(key, key_path, old->second);
+    }
+    if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+      std::string message = "unknown key";
+      const std::string closest = closestName(name, allowed);
+      if (!closest.empty()) message += " (did you mean '" + closest + "'?)";
+      reader_->failAt(key, key_path, message + "; allowed keys: " + joinNames(allowed));
+    }
+    if (has(name)) {
+      reader_->failAt(key, key_path,
+                      "duplicate key (first written at line " +
+                          std::to_string(reader_->locate(key_path).line) + ")");
+    }
+    reader_->record(key_path, key);
+    values_[name] = entry.second;
+    written_.push_back(name);
+  }
 }
 
 YAML::Node loadOneYamlDocument(const std::string& path, const std::string& text,
