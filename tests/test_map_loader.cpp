@@ -170,61 +170,61 @@ TEST_F(MapLoaderErrorTest, ValidCopyLoadsWithTheImageResolvedRelativeToTheYaml) 
 TEST_F(MapLoaderErrorTest, MissingKeyNamesFileAndKey) {
   const std::string path = write("missing.yaml", replaceLine(kValidYaml, "resolution: 0.1\n", ""));
   EXPECT_THAT(errorOf(path),
-              AllOf(HasSubstr(path + ":1:"), HasSubstr("key 'resolution'"), HasSubstr("missing")));
+              AllOf(HasSubstr(path + ":1:"), HasSubstr("resolution: missing")));
 }
 
 TEST_F(MapLoaderErrorTest, NonPositiveResolutionIsRejectedWithItsLine) {
   const std::string path =
       write("bad_res.yaml", replaceLine(kValidYaml, "resolution: 0.1", "resolution: -0.1"));
-  EXPECT_THAT(errorOf(path), AllOf(HasSubstr(path + ":2: key 'resolution': must be positive")));
+  EXPECT_THAT(errorOf(path), AllOf(HasSubstr(path + ":2:1: resolution: must be > 0")));
   const std::string zero =
       write("zero_res.yaml", replaceLine(kValidYaml, "resolution: 0.1", "resolution: 0"));
-  EXPECT_THAT(errorOf(zero), HasSubstr("key 'resolution': must be positive"));
+  EXPECT_THAT(errorOf(zero), HasSubstr("resolution: must be > 0"));
 }
 
 TEST_F(MapLoaderErrorTest, WrongTypesAreRejected) {
   const std::string text =
       write("text_res.yaml", replaceLine(kValidYaml, "resolution: 0.1", "resolution: fine"));
-  EXPECT_THAT(errorOf(text), AllOf(HasSubstr(":2: key 'resolution'"), HasSubstr("number")));
+  EXPECT_THAT(errorOf(text), AllOf(HasSubstr(":2:1: resolution: "), HasSubstr("number")));
   const std::string origin =
       write("origin.yaml", replaceLine(kValidYaml, "[-1.0, 2.0, 0.0]", "[-1.0, 2.0]"));
-  EXPECT_THAT(errorOf(origin), AllOf(HasSubstr(":3: key 'origin'"), HasSubstr("[x, y, yaw]")));
+  EXPECT_THAT(errorOf(origin), AllOf(HasSubstr(":3:1: origin: "), HasSubstr("[x, y, yaw]")));
   const std::string negate =
       write("negate.yaml", replaceLine(kValidYaml, "negate: 0", "negate: 2"));
-  EXPECT_THAT(errorOf(negate), AllOf(HasSubstr(":4: key 'negate'"), HasSubstr("0 or 1")));
+  EXPECT_THAT(errorOf(negate), AllOf(HasSubstr(":4:1: negate: "), HasSubstr("0 or 1")));
   const std::string list =
       write("image_list.yaml", replaceLine(kValidYaml, "image: small.pgm", "image: [a, b]"));
-  EXPECT_THAT(errorOf(list), AllOf(HasSubstr(":1: key 'image'"), HasSubstr("string")));
+  EXPECT_THAT(errorOf(list), AllOf(HasSubstr(":1:1: image: "), HasSubstr("string")));
 }
 
 TEST_F(MapLoaderErrorTest, NonZeroYawIsRejected) {
   const std::string path =
       write("yaw.yaml", replaceLine(kValidYaml, "[-1.0, 2.0, 0.0]", "[-1.0, 2.0, 0.5]"));
-  EXPECT_THAT(errorOf(path), AllOf(HasSubstr(path + ":3: key 'origin'"), HasSubstr("yaw")));
+  EXPECT_THAT(errorOf(path), AllOf(HasSubstr(path + ":3:"), HasSubstr("origin[2]: "), HasSubstr("yaw")));
 }
 
 TEST_F(MapLoaderErrorTest, ThresholdsAreRangeChecked) {
   const std::string high =
       write("occ.yaml", replaceLine(kValidYaml, "occupied_thresh: 0.65", "occupied_thresh: 1.5"));
-  EXPECT_THAT(errorOf(high), HasSubstr(":5: key 'occupied_thresh': must lie in [0, 1]"));
+  EXPECT_THAT(errorOf(high), HasSubstr(":5:1: occupied_thresh: must be in [0, 1]"));
   const std::string swapped =
       write("swap.yaml", replaceLine(kValidYaml, "free_thresh: 0.196", "free_thresh: 0.9"));
-  EXPECT_THAT(errorOf(swapped), HasSubstr("key 'free_thresh': must not exceed occupied_thresh"));
+  EXPECT_THAT(errorOf(swapped), HasSubstr("free_thresh: must not exceed occupied_thresh"));
 }
 
 TEST_F(MapLoaderErrorTest, UnsupportedModeAndUnknownKeysAreRejected) {
   const std::string raw = write("raw.yaml", std::string(kValidYaml) + "mode: raw\n");
-  EXPECT_THAT(errorOf(raw), AllOf(HasSubstr(":7: key 'mode'"), HasSubstr("raw")));
+  EXPECT_THAT(errorOf(raw), AllOf(HasSubstr(":7:1: mode: "), HasSubstr("raw")));
   const std::string scale = write("scale.yaml", std::string(kValidYaml) + "mode: scale\n");
   EXPECT_EQ(loadMapServerMap(scale).width(), 20);
   const std::string typo = write("typo.yaml", std::string(kValidYaml) + "resoluton: 0.1\n");
-  EXPECT_THAT(errorOf(typo), AllOf(HasSubstr(":7: key 'resoluton'"), HasSubstr("unknown key")));
+  EXPECT_THAT(errorOf(typo), AllOf(HasSubstr(":7:1: resoluton: "), HasSubstr("unknown key")));
 }
 
 TEST_F(MapLoaderErrorTest, MissingImageNamesTheImage) {
   const std::string path =
       write("no_image.yaml", replaceLine(kValidYaml, "small.pgm", "does_not_exist.pgm"));
-  EXPECT_THAT(errorOf(path), AllOf(HasSubstr(path + ":1: key 'image'"),
+  EXPECT_THAT(errorOf(path), AllOf(HasSubstr(path + ":1:1: image: "),
                                    HasSubstr("does_not_exist.pgm"), HasSubstr("not found")));
 }
 
@@ -233,7 +233,7 @@ TEST_F(MapLoaderErrorTest, UndecodableImageIsReported) {
   const std::string path =
       write("garbage.yaml", replaceLine(kValidYaml, "small.pgm", "garbage.pgm"));
   EXPECT_THAT(errorOf(path),
-              AllOf(HasSubstr("key 'image'"), HasSubstr("garbage.pgm"), HasSubstr("decode")));
+              AllOf(HasSubstr("image: "), HasSubstr("garbage.pgm"), HasSubstr("decode")));
 }
 
 TEST_F(MapLoaderErrorTest, MissingOrMalformedYamlFile) {
@@ -242,7 +242,7 @@ TEST_F(MapLoaderErrorTest, MissingOrMalformedYamlFile) {
   const std::string syntax = write("syntax.yaml", "image: [unclosed\nresolution: 0.1\n");
   EXPECT_THAT(errorOf(syntax), AllOf(HasSubstr(syntax), HasSubstr("YAML syntax error")));
   const std::string scalar = write("scalar.yaml", "just a string\n");
-  EXPECT_THAT(errorOf(scalar), AllOf(HasSubstr(scalar), HasSubstr("mapping")));
+  EXPECT_THAT(errorOf(scalar), AllOf(HasSubstr(scalar), HasSubstr("expected a map")));
 }
 
 }  // namespace

@@ -263,7 +263,7 @@ TEST(MapImages, OversizedAndTruncatedImagesAreRefusedBeforeDecoding) {
            "goal: {position: [2, 2]}\n";
     const CliRun validate = run("validate '" + (dir / "scenario.yaml").string() + "'");
     EXPECT_EQ(validate.status, 2) << validate.output;
-    EXPECT_NE(validate.output.find("key 'image'"), std::string::npos) << validate.output;
+    EXPECT_NE(validate.output.find("map.yaml:1:1: image: "), std::string::npos) << validate.output;
     EXPECT_NE(validate.output.find(fragment), std::string::npos) << validate.output;
     EXPECT_LT(validate.seconds, 10.0);
   }

@@ -13,17 +13,17 @@
 //   scale only differs in the values it assigns between the thresholds, which are unknown
 //   (hence occupied) here. "raw" is rejected.
 // - Image row 0 is the top of the map, i.e. grid row iy = height − 1.
-// - Unknown keys are rejected so that a misspelt key is not silently ignored.
+// - Read by yaml_reader.h like every user file: unknown and duplicate keys, quoted numbers
+//   and non-finite values are errors.
 // - Decoded formats: PNG and binary PNM (P5 PGM, P6 PPM), the formats map_saver writes.
 //
 // - The image header is checked before anything is decoded: the dimensions against the grid
 //   limits that worlds built from primitives get (a 948 KB PNG can hold 30000² pixels), and a
 //   PGM/PPM's pixel data against the file length (stb_image does not notice short PNM data;
 //   the missing pixels would keep whatever memory held). PNG data is checked by stb's zlib.
-// - Duplicate keys are errors (yaml-cpp would keep the first silently).
 //
-// Every error is a std::runtime_error "path:line: key 'name': message" (line 1-based, from
-// the offending node, or from the top-level mapping when a key is missing).
+// Every error is a ScenarioError "path:line:col: key: message" (a missing key at the line of
+// the top-level mapping).
 
 #include <yaml-cpp/yaml.h>
 
@@ -41,7 +41,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "riskplan/core/format.h"
 #include "riskplan/scenario/map_server_map.h"
+#include "riskplan/scenario/yaml_reader.h"
+#include "scenario_limits.h"
 #include "riskplan/scenario/text_input.h"
 
 // stb_image is implemented here and only here; STB_IMAGE_STATIC keeps its symbols private to
@@ -63,93 +66,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class MapYamlReader {
- public:
-  MapYamlReader(std::string path, YAML::Node root) : path_(std::move(path)), root_(root) {}
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
-                         const std::string& message) const {
-    std::ostringstream os;
-    os << path_;
-    const YAML::Mark mark = at.Mark();
-    if (!mark.is_null()) os << ':' << mark.line + 1;
-    os << ": ";
-    if (!key.empty()) os << "key '" << key << "': ";
-    os << message;
-    throw std::runtime_error(os.str());
-  }
-
-  YAML::Node require(const std::string& key) const {
-    YAML::Node node = root_[key];
-    if (!node) fail(root_, key, "missing");
-    if (node.IsNull()) fail(node, key, "has no value");
-    return node;
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "must be a number");
-    double value = 0.0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, key, "must be a number, got '" + node.Scalar() + "'");
-    }
-    if (!std::isfinite(value)) fail(node, key, "must be finite, got '" + node.Scalar() + "'");
-    return value;
-  }
-
-  double number(const std::string& key) const { return number(require(key), key); }
-
-  std::string string(const std::string& key) const {
-    const YAML::Node node = require(key);
-    if (!node.IsScalar()) fail(node, key, "must be a string");
-    return node.Scalar();
-  }
-
-  // map_server writes negate as 0/1; YAML booleans are accepted as well.
-  bool flag(const std::string& key) const {
-    const YAML::Node node = require(key);
-    if (node.IsScalar()) {
-      const std::string& s = node.Scalar();
-      if (s == "0") return false;
-      if (s == "1") return true;
-      try {
-        return node.as<bool>();
-      } catch (const YAML::Exception&) {
-      }
-    }
-    fail(node, key, "must be 0 or 1");
-  }
-
-  void rejectUnknownAndDuplicateKeys(const std::set<std::string>& known) const {
-    std::map<std::string, int> seen;  // key → line where it was first written
-    for (const auto& entry : root_) {
-      if (!entry.first.IsScalar()) fail(entry.first, "", "keys must be plain names");
-      const std::string key = entry.first.Scalar();
-      if (known.count(key) == 0) fail(entry.first, key, "unknown key");
-      const auto [it, first] = seen.emplace(key, entry.first.Mark().line + 1);
-      if (!first) {
-        fail(entry.first, key,
-             "duplicate key (first written at line " + std::to_string(it->second) + ")");
-      }
-    }
-  }
-
-  const YAML::Node& root() const { return root_; }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-  YAML::Node root_;
-};
-
 struct StbiDeleter {
   void operator()(unsigned char* pixels) const { stbi_image_free(pixels); }
 };
 
-// The same limits as a grid rasterised from primitives (scenario.cpp).
-constexpr std::int64_t kMaxPixelsPerSide = 20000;
-constexpr std::int64_t kMaxPixels = 25000000;
+// The same limits as a grid rasterised from primitives.
+constexpr auto kMaxPixelsPerSide = static_cast<std::int64_t>(scenario_limits::kMaxCellsPerSide);
+constexpr auto kMaxPixels = static_cast<std::int64_t>(scenario_limits::kMaxCells);
 // Bytes read of an image file at most; a 20000 × 1250 16-bit RGB PPM is 150 MB.
 constexpr std::uintmax_t kMaxImageBytes = 256u << 20;
 // Deflate cannot compress better than about 1032:1, so a PNG shorter than its raw pixel rows
@@ -268,69 +191,74 @@ std::string readImageHeader(const std::string& bytes, ImageHeader* header) {
 OccupancyGrid loadMapServerMap(const std::string& yaml_path) {
   const std::string text = readConfigText(yaml_path, "map file");
   checkYamlShape(yaml_path, text);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << yaml_path;
-    if (!e.mark.is_null()) os << ':' << e.mark.line + 1;
-    os << ": YAML syntax error: " << e.msg;
-    throw std::runtime_error(os.str());
-  }
-  if (!root.IsMap()) {
-    throw std::runtime_error(yaml_path + ": top level must be a mapping of map_server keys");
-  }
-  const MapYamlReader yaml(yaml_path, root);
-  yaml.rejectUnknownAndDuplicateKeys(
-      {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"});
+  std::map<std::string, SourceLocation> locations;
+  YamlReader reader(yaml_path, &locations);
+  const YAML::Node root = loadOneYamlDocument(
+      yaml_path, text, "map file",
+      "image, resolution, origin, negate, occupied_thresh and free_thresh");
+  reader.record("", root);
+  const YamlSection yaml = reader.section(
+      root, "", {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"});
 
-  const double resolution = yaml.number("resolution");
-  if (!(resolution > 0.0)) yaml.fail(yaml.root()["resolution"], "resolution", "must be positive");
+  double resolution = 0.0;
+  yaml.readRequired("resolution", &resolution);
+  if (!(resolution > 0.0)) {
+    reader.fail("resolution", "must be > 0, got " + formatNumber(resolution));
+  }
 
   const YAML::Node origin_node = yaml.require("origin");
   if (!origin_node.IsSequence() || origin_node.size() != 3) {
-    yaml.fail(origin_node, "origin", "must be a list [x, y, yaw]");
+    reader.fail("origin", "expected [x, y, yaw] (a list of 3 numbers), got " + describe(origin_node));
   }
-  const Eigen::Vector2d origin(yaml.number(origin_node[0], "origin"),
-                               yaml.number(origin_node[1], "origin"));
-  const double yaw = yaml.number(origin_node[2], "origin");
-  if (std::abs(yaw) > 1e-12) {
-    yaml.fail(origin_node, "origin",
-              "yaw " + origin_node[2].Scalar() + " is not supported; only yaw 0 is");
+  const std::vector<YAML::Node> origin_items = reader.list(origin_node, "origin");
+  Eigen::Vector3d origin_pose;
+  for (int i = 0; i < 3; ++i) reader.parse(origin_items[i], elementPath("origin", i), &origin_pose[i]);
+  const Eigen::Vector2d origin = origin_pose.head<2>();
+  if (std::abs(origin_pose[2]) > 1e-12) {
+    reader.fail(elementPath("origin", 2),
+                "yaw " + formatNumber(origin_pose[2]) + " is not supported; only yaw 0 is");
   }
 
-  const bool negate = yaml.flag("negate");
-  const double occupied_thresh = yaml.number("occupied_thresh");
-  const double free_thresh = yaml.number("free_thresh");
-  if (occupied_thresh < 0.0 || occupied_thresh > 1.0) {
-    yaml.fail(yaml.root()["occupied_thresh"], "occupied_thresh", "must lie in [0, 1]");
+  // map_server writes negate as 0/1; YAML booleans are accepted as well.
+  const YAML::Node negate_node = yaml.require("negate");
+  bool negate = false;
+  if (negate_node.IsScalar() && !isQuoted(negate_node) &&
+      (negate_node.Scalar() == "0" || negate_node.Scalar() == "1")) {
+    negate = negate_node.Scalar() == "1";
+  } else if (!scalarValue(negate_node, &negate).empty()) {
+    reader.fail("negate", "expected 0 or 1 (or true/false), got " + describe(negate_node));
   }
-  if (free_thresh < 0.0 || free_thresh > 1.0) {
-    yaml.fail(yaml.root()["free_thresh"], "free_thresh", "must lie in [0, 1]");
-  }
-  if (free_thresh > occupied_thresh) {
-    yaml.fail(yaml.root()["free_thresh"], "free_thresh", "must not exceed occupied_thresh");
-  }
-  if (yaml.root()["mode"]) {
-    const std::string mode = yaml.string("mode");
-    if (mode != "trinary" && mode != "scale") {
-      yaml.fail(yaml.root()["mode"], "mode", "'" + mode + "' is not supported (trinary or scale)");
+  double occupied_thresh = 0.0;
+  double free_thresh = 0.0;
+  yaml.readRequired("occupied_thresh", &occupied_thresh);
+  yaml.readRequired("free_thresh", &free_thresh);
+  for (const auto& [key, value] : {std::pair<const char*, double>{"occupied_thresh", occupied_thresh},
+                                   {"free_thresh", free_thresh}}) {
+    if (value < 0.0 || value > 1.0) {
+      reader.fail(key, "must be in [0, 1], got " + formatNumber(value));
     }
   }
+  if (free_thresh > occupied_thresh) {
+    reader.fail("free_thresh", "must not exceed occupied_thresh = " + formatNumber(occupied_thresh) +
+                                   ", got " + formatNumber(free_thresh));
+  }
+  if (yaml.has("mode")) {
+    // Both give the same boolean grid (unknown is occupied); raw has no thresholds.
+    reader.choice<int>(yaml.get("mode"), "mode", {{"trinary", 0}, {"scale", 1}});
+  }
 
-  const std::string image = yaml.string("image");
-  if (image.empty()) yaml.fail(yaml.root()["image"], "image", "must not be empty");
+  std::string image;
+  yaml.readRequired("image", &image);
+  if (image.empty()) reader.fail("image", "must name an image file");
   fs::path image_path(image);
   if (image_path.is_relative()) image_path = fs::path(yaml_path).parent_path() / image_path;
   std::error_code ec;
   if (!fs::is_regular_file(image_path, ec)) {
-    yaml.fail(yaml.root()["image"], "image", "image file '" + image_path.string() + "' not found");
+    reader.fail("image", "image file '" + image_path.string() + "' not found");
   }
 
-  const YAML::Node image_node = yaml.root()["image"];
   auto image_fail = [&](const std::string& message) {
-    yaml.fail(image_node, "image", "'" + image_path.string() + "': " + message);
+    reader.fail("image", "'" + image_path.string() + "': " + message);
   };
   const std::uintmax_t file_bytes = fs::file_size(image_path, ec);
   if (ec) image_fail("cannot read: " + ec.message());
