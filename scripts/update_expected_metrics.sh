@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates data/expected/<scenario>.metrics.json, the regression baseline that
-# tests/test_shipped_scenarios.cpp compares every shipped scenario against. Run it only when a
+# tests/scenario/test_shipped_scenarios.cpp compares every shipped scenario against. Run it only when a
 # change is meant to alter planning results, and say why in the commit.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,12 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per test_*.cpp, so a failing module is easy to rerun on its own.
-file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# tests/<module>/ mirrors the module tree (tests/support: shared test helpers, tests/data:
+# fixtures). One executable per test_*.cpp, so a failing unit is easy to rerun on its own.
+file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source IN LISTS test_sources)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_link_libraries(${name} PRIVATE riskplan::riskplan riskplan_commands yaml-cpp nlohmann_json::nlohmann_json
                         GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
@@ -16,7 +18,7 @@ foreach(source IN LISTS test_sources)
 endforeach()
 
 # The plotting script, on a synthetic run directory (no C++ involved).
-add_test(NAME plot_run COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/test_plot_run.py)
+add_test(NAME plot_run COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/apps/test_plot_run.py)
 set_tests_properties(plot_run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # Includes point down core -> gp -> factors -> optim -> sim -> scenario -> eval -> apps (docs/architecture.md).
 add_test(NAME include_order

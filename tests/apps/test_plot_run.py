@@ -1,7 +1,7 @@
 #!/usr/bin/python3
-"""Tests apps/plot_run.py on the synthetic run of tests/plot_fixture.py.
+"""Tests apps/plot_run.py on the synthetic run of tests/apps/plot_fixture.py.
 
-Run with Debian's interpreter: /usr/bin/python3 tests/test_plot_run.py
+Run with Debian's interpreter: /usr/bin/python3 tests/apps/test_plot_run.py
 Plain asserts; exit status 0 on success, 1 on a failure, 77 (CTest SKIP_RETURN_CODE) when
 matplotlib/numpy/PIL are not importable by this interpreter.
 """
@@ -21,7 +21,7 @@ import traceback
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-PLOT_SCRIPT = os.path.join(os.path.dirname(HERE), "apps", "plot_run.py")
+PLOT_SCRIPT = os.path.join(os.path.dirname(os.path.dirname(HERE)), "apps", "plot_run.py")
 
 try:
     import numpy as np

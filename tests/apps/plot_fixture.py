@@ -2,7 +2,7 @@
 """Writes a synthetic riskplan run directory (the contract in apps/plot_run.py's docstring) so
 the plotter can be tested without the C++ side.
 
-Usage: /usr/bin/python3 tests/plot_fixture.py DIR [--steps N] [--robot point|car]
+Usage: /usr/bin/python3 tests/apps/plot_fixture.py DIR [--steps N] [--robot point|car]
                                                   [--planner bitstar|igpmp2]
 
 The world is 10 m × 10 m with two hazard sources (docs/math.md#hazard-model form, k = 100) and a
