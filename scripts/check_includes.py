@@ -12,6 +12,9 @@ ORDER = ["core", "gp", "factors", "optim", "sim", "scenario", "eval", "apps"]
 # (file relative to the source dir, included module) -> why it is allowed. None today.
 EXCEPTIONS = {}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]riskplan/([a-z_]+)/')
+# core is the bottom layer: besides the C++ and C standard headers it includes Eigen only.
+THIRD_PARTY = re.compile(r'^\s*#\s*include\s*<([A-Za-z0-9_.+-]+)/')
+CORE_ALLOWED = {"Eigen"}
 
 
 def main():
@@ -24,6 +27,10 @@ def main():
                 continue
             relative = path.relative_to(root).as_posix()
             for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+                third = THIRD_PARTY.match(line)
+                if module == "core" and third and third.group(1) not in CORE_ALLOWED | {"riskplan", "sys"}:
+                    problems.append(f"{relative}:{number}: core includes {third.group(1)} "
+                                    f"(core depends on Eigen only): {line.strip()}")
                 match = INCLUDE.match(line)
                 if not match or match.group(1) not in ORDER:
                     continue
@@ -41,7 +48,7 @@ def main():
     for problem in problems:
         print(problem)
     if problems:
-        print(f"check_includes: {len(problems)} upward include(s)")
+        print(f"check_includes: {len(problems)} include(s) against the module order")
         return 1
     print(f"check_includes: every include points down {' -> '.join(ORDER)}")
     return 0

@@ -18,14 +18,26 @@ std::string formatNumber(double value) {
   return buffer;
 }
 
-std::string formatMeasure(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.3g", value);
+std::string formatMeasure(double value) { return formatSignificant(value, 3); }
+
+std::string formatSignificant(double value, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*g", digits, value);
+  return buffer;
+}
+
+std::string formatFixed(double value, int decimals) {
+  char buffer[352];  // %.*f of 1e308 with a few decimals
+  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, value);
   return buffer;
 }
 
 std::string formatPoint(const Eigen::Vector2d& p) {
   return "(" + formatNumber(p.x()) + ", " + formatNumber(p.y()) + ")";
+}
+
+std::string formatPoint(const Eigen::Vector2d& p, int decimals) {
+  return "(" + formatFixed(p.x(), decimals) + ", " + formatFixed(p.y(), decimals) + ")";
 }
 
 namespace {

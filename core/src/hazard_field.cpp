@@ -1,3 +1,4 @@
+#include "riskplan/core/format.h"
 #include "riskplan/core/hazard_field.h"
 
 #include <cmath>
@@ -11,36 +12,29 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 
-std::string formatDouble(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
 void validateSource(const HazardSource& source, std::size_t index) {
   const std::string where = "HazardField: source " + std::to_string(index) + ": ";
   if (!std::isfinite(source.gain)) {
-    throw std::invalid_argument(where + "gain must be finite, got " + formatDouble(source.gain));
+    throw std::invalid_argument(where + "gain must be finite, got " + formatNumber(source.gain));
   }
   if (!source.centre.allFinite()) {
     throw std::invalid_argument(where + "centre must be finite");
   }
   if (!(source.width_x > 0.0) || !std::isfinite(source.width_x)) {
     throw std::invalid_argument(where + "width_x must be positive and finite, got " +
-                                formatDouble(source.width_x));
+                                formatNumber(source.width_x));
   }
   if (!(source.width_y > 0.0) || !std::isfinite(source.width_y)) {
     throw std::invalid_argument(where + "width_y must be positive and finite, got " +
-                                formatDouble(source.width_y));
+                                formatNumber(source.width_y));
   }
   if (!(source.phase >= 0.0 && source.phase <= 1.0)) {
     throw std::invalid_argument(where + "phase must lie in [0, 1], got " +
-                                formatDouble(source.phase));
+                                formatNumber(source.phase));
   }
   if (!std::isfinite(source.orbit_radius)) {
     throw std::invalid_argument(where + "orbit_radius must be finite, got " +
-                                formatDouble(source.orbit_radius));
+                                formatNumber(source.orbit_radius));
   }
 }
 
@@ -79,14 +73,14 @@ HazardSensor::HazardSensor(HazardField field, double noise_variance, std::uint64
     : field_(std::move(field)), noise_variance_(noise_variance), rng_(seed) {
   if (!(noise_variance >= 0.0) || !std::isfinite(noise_variance)) {
     throw std::invalid_argument("HazardSensor: noise_variance must be finite and >= 0, got " +
-                                formatDouble(noise_variance));
+                                formatNumber(noise_variance));
   }
 }
 
 double HazardSensor::measure(const Eigen::Vector2d& p) {
   if (!p.allFinite()) {
     throw std::invalid_argument("HazardSensor::measure: position must be finite, got (" +
-                                formatDouble(p.x()) + ", " + formatDouble(p.y()) + ")");
+                                formatNumber(p.x()) + ", " + formatNumber(p.y()) + ")");
   }
   return field_.value(p) + std::sqrt(noise_variance_) * unit_normal_(rng_);
 }

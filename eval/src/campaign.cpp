@@ -41,6 +41,7 @@
 #include <sstream>
 #include <thread>
 
+#include "riskplan/core/format.h"
 #include "riskplan/core/version.h"
 #include "riskplan/sim/interrupt.h"
 
@@ -106,10 +107,7 @@ double mean(const std::vector<double>& values) {
 }
 
 std::string fixed(double value, int decimals) {
-  if (!std::isfinite(value)) return "–";
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, value);
-  return buffer;
+  return std::isfinite(value) ? formatFixed(value, decimals) : "–";
 }
 
 std::string percent(double rate) {
@@ -129,16 +127,11 @@ std::string percentWithInterval(double rate, const RateInterval& interval) {
 }
 
 std::string csvNumber(double value) {
-  if (!std::isfinite(value)) return "";
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.6g", value);
-  return buffer;
+  return std::isfinite(value) ? formatSignificant(value, 6) : "";
 }
 
 std::string shortNumber(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%g", value);
-  return buffer;
+  return formatSignificant(value, 6);
 }
 
 std::string metricName(RiskMetricKind kind) {

@@ -16,6 +16,7 @@
 #include <random>
 #include <sstream>
 
+#include "riskplan/core/format.h"
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/eval/campaign.h"
 #include "riskplan/scenario/scenario_runner.h"
@@ -74,23 +75,11 @@ void relocate(Scenario* scenario, const std::string& key, const SourceLocation& 
   locations[key] = where;
 }
 
-std::string formatShort(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.3g", value);
-  return buffer;
-}
 
 // ---- CSV ----
 
 std::string formatExact(double value) {
-  if (std::isnan(value)) return "";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[32];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
+  return std::isnan(value) ? "" : formatNumber(value);  // an empty cell for "not measured"
 }
 
 std::string quoteField(const std::string& text) {
@@ -365,7 +354,7 @@ std::vector<EpisodeDraw> drawEpisodes(const CampaignConfig& config,
     }
     if (!report.collision_free) return std::string(what) + " overlaps an obstacle";
     if (rule && report.min_clearance < rule->clearance_m) {
-      return std::string(what) + " closer than " + formatShort(rule->clearance_m) +
+      return std::string(what) + " closer than " + formatMeasure(rule->clearance_m) +
              " m to an obstacle";
     }
     return {};
@@ -426,7 +415,7 @@ std::vector<EpisodeDraw> drawEpisodes(const CampaignConfig& config,
         const HazardField field(d.hazard_sources);
         if (field.value(d.start.position) > max_endpoint ||
             field.value(d.goal.position) > max_endpoint) {
-          problem = "hazard at the start or goal above " + formatShort(max_endpoint);
+          problem = "hazard at the start or goal above " + formatMeasure(max_endpoint);
         }
       }
       if (problem.empty() && config.hazard && config.hazard->near_line_m) {

@@ -1,3 +1,4 @@
+#include "riskplan/core/format.h"
 #include "riskplan/gp/gaussian_process.h"
 
 #include <ceres/ceres.h>
@@ -32,18 +33,11 @@ constexpr int kMaxJitterAttempts = 12;
 
 constexpr Eigen::Index kInitialCapacity = 16;
 
-std::string formatDouble(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
 void validateHyperparameters(const GpHyperparameters& h, const std::string& where) {
   const auto check = [&where](double value, const char* name) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       throw std::invalid_argument(where + ": " + name + " must be positive and finite, got " +
-                                  formatDouble(value));
+                                  formatNumber(value));
     }
   };
   check(h.signal_variance, "signal_variance");
@@ -220,12 +214,12 @@ void GaussianProcess::reserveFactor(Eigen::Index rows) {
 void GaussianProcess::addSample(const Eigen::Vector2d& position, double value) {
   if (!position.allFinite()) {
     throw std::invalid_argument("GaussianProcess::addSample: position must be finite, got (" +
-                                formatDouble(position.x()) + ", " + formatDouble(position.y()) +
+                                formatNumber(position.x()) + ", " + formatNumber(position.y()) +
                                 ")");
   }
   if (!std::isfinite(value)) {
     throw std::invalid_argument("GaussianProcess::addSample: value must be finite, got " +
-                                formatDouble(value));
+                                formatNumber(value));
   }
   const Eigen::Index n = size();
   reserveFactor(n + 1);
@@ -289,7 +283,7 @@ void GaussianProcess::refactor() {
       throw std::runtime_error(
           "GaussianProcess: kernel matrix not positive definite even with "
           "jitter " +
-          formatDouble(added_jitter_));
+          formatNumber(added_jitter_));
     }
     k.diagonal().array() += jitter - added_jitter_;
     added_jitter_ = jitter;

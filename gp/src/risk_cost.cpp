@@ -1,3 +1,4 @@
+#include "riskplan/core/format.h"
 #include "riskplan/gp/risk_cost.h"
 
 #include <cmath>
@@ -17,17 +18,10 @@ namespace {
 // γ = 0.5 and r − α = 60 give f ≈ 1e13 and residuals that wreck the optimiser's conditioning.
 constexpr double kLinearFrom = 10.0;
 
-std::string formatDouble(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
 double validatedGamma(double gamma) {
   if (!(gamma > 0.0) || !std::isfinite(gamma)) {
     throw std::invalid_argument("RiskCost: gamma must be positive and finite, got " +
-                                formatDouble(gamma));
+                                formatNumber(gamma));
   }
   return gamma;
 }
@@ -40,7 +34,7 @@ RiskCost::RiskCost(std::shared_ptr<const GaussianProcess> gp, RiskCostParameters
   validatedGamma(parameters_.gamma);
   if (!std::isfinite(parameters_.alpha)) {
     throw std::invalid_argument("RiskCost: alpha must be finite, got " +
-                                formatDouble(parameters_.alpha));
+                                formatNumber(parameters_.alpha));
   }
 }
 

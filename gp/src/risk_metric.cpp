@@ -1,3 +1,4 @@
+#include "riskplan/core/format.h"
 #include "riskplan/gp/risk_metric.h"
 
 #include <algorithm>
@@ -11,13 +12,6 @@ namespace {
 
 constexpr double kSqrtTwo = 1.41421356237309504880168872420969808;
 constexpr double kInvSqrtTwoPi = 0.398942280401432677939946059934381868;
-
-std::string formatDouble(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
 
 double standardNormalDensity(double x) { return kInvSqrtTwoPi * std::exp(-0.5 * x * x); }
 
@@ -95,7 +89,7 @@ std::string toString(RiskMetricKind kind) {
 double standardNormalQuantile(double p) {
   if (!(p > 0.0 && p < 1.0)) {
     throw std::invalid_argument("standardNormalQuantile: p must lie in (0, 1), got " +
-                                formatDouble(p));
+                                formatNumber(p));
   }
   return p <= 0.5 ? quantileLowerHalf(p) : -quantileLowerHalf(1.0 - p);
 }
@@ -104,7 +98,7 @@ double standardNormalQuantile(double p) {
 //   VaR_β = μ + z_β σ,   CVaR_β = E[Z | Z ≥ VaR_β] = μ + σ φ(z_β)/β.
 RiskMetric::RiskMetric(RiskMetricKind kind, double beta) : kind_(kind), beta_(beta) {
   if (!(beta > 0.0 && beta < 1.0)) {
-    throw std::invalid_argument("RiskMetric: beta must lie in (0, 1), got " + formatDouble(beta));
+    throw std::invalid_argument("RiskMetric: beta must lie in (0, 1), got " + formatNumber(beta));
   }
   const double z_beta = -standardNormalQuantile(beta);
   switch (kind) {

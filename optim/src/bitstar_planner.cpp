@@ -1,3 +1,4 @@
+#include "riskplan/core/format.h"
 #include "riskplan/optim/bitstar_planner.h"
 
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -26,11 +27,6 @@ namespace og = ompl::geometric;
 
 namespace {
 
-std::string formatPoint(const Eigen::Vector2d& p) {
-  std::ostringstream out;
-  out << "(" << p.x() << ", " << p.y() << ")";
-  return out.str();
-}
 
 void requirePositive(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {

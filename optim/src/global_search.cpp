@@ -1,3 +1,4 @@
+#include "riskplan/core/format.h"
 #include "riskplan/optim/global_search.h"
 
 #include <algorithm>
@@ -24,18 +25,6 @@ constexpr int kClockCheckPeriod = 64;        // pops between time-budget checks
 
 constexpr unsigned char kObstacleBit = 1;   // SDF < clearance or too close to a bound
 constexpr unsigned char kForbiddenBit = 2;  // forbidden(x) or f ≥ blocked_cost_threshold
-
-std::string formatPoint(const Eigen::Vector2d& p) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "(%.3f, %.3f)", p.x(), p.y());
-  return buffer;
-}
-
-std::string formatNumber(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.4g", value);
-  return buffer;
-}
 
 double unwrapNear(double angle_rad, double reference_rad) {
   return reference_rad + std::remainder(angle_rad - reference_rad, kTwoPi);
@@ -73,7 +62,7 @@ class SearchGrid {
     width_ = std::max(2, static_cast<int>(std::ceil(extent.x() / res_ - 1e-9)));
     height_ = std::max(2, static_cast<int>(std::ceil(extent.y() / res_ - 1e-9)));
     if (static_cast<long>(width_) * height_ > kMaxCells) {
-      throw std::invalid_argument("globalSearch: resolution_m = " + formatNumber(res_) +
+      throw std::invalid_argument("globalSearch: resolution_m = " + formatSignificant(res_, 4) +
                                   " gives more than 2^26 cells");
     }
     const int n = numCells();
@@ -129,8 +118,8 @@ class SearchGrid {
         value = cost_fn_(c);
         ++evaluations_;
         if (std::isnan(value) || value < 1.0) {
-          throw std::invalid_argument("globalSearch: cost f" + formatPoint(c) + " = " +
-                                      formatNumber(value) + " must be ≥ 1 (or +inf)");
+          throw std::invalid_argument("globalSearch: cost f" + formatPoint(c, 3) + " = " +
+                                      formatSignificant(value, 4) + " must be ≥ 1 (or +inf)");
         }
       }
     }
@@ -307,13 +296,13 @@ class SignatureTable {
 int attachCell(SearchGrid& grid, const World& world, const Eigen::Vector2d& p, const char* name,
                std::string* reason) {
   if (!world.bounds.contains(p)) {
-    *reason = std::string(name) + " " + formatPoint(p) + " is outside the world bounds";
+    *reason = std::string(name) + " " + formatPoint(p, 3) + " is outside the world bounds";
     return -1;
   }
   const double sdf = world.sdf.distance(p);
   if (sdf < 0.0) {
-    *reason = std::string(name) + " " + formatPoint(p) + " is inside an obstacle (SDF " +
-              formatNumber(sdf) + " m)";
+    *reason = std::string(name) + " " + formatPoint(p, 3) + " is inside an obstacle (SDF " +
+              formatSignificant(sdf, 4) + " m)";
     return -1;
   }
   const int own = grid.cellOf(p);
@@ -343,8 +332,8 @@ int attachCell(SearchGrid& grid, const World& world, const Eigen::Vector2d& p, c
     const char* why = (bits & kObstacleBit)    ? "closer than the clearance to an obstacle or bound"
                       : (bits & kForbiddenBit) ? "in a forbidden or unacceptable-cost region"
                                                : "at a point of infinite cost";
-    *reason = std::string(name) + " " + formatPoint(p) + " is " + why + " (SDF " +
-              formatNumber(sdf) + " m, clearance " + formatNumber(grid.clearance()) +
+    *reason = std::string(name) + " " + formatPoint(p, 3) + " is " + why + " (SDF " +
+              formatSignificant(sdf, 4) + " m, clearance " + formatSignificant(grid.clearance(), 4) +
               " m) and no neighbouring cell is free";
   }
   return best;
@@ -455,10 +444,10 @@ void validate(const GlobalSearchSettings& s, const Eigen::Vector2d& start,
   if (!start.allFinite()) fail("start must be finite");
   if (!goal.allFinite()) fail("goal must be finite");
   if (!(s.resolution_m > 0.0) || !std::isfinite(s.resolution_m)) {
-    fail("resolution_m = " + formatNumber(s.resolution_m) + " must be positive");
+    fail("resolution_m = " + formatSignificant(s.resolution_m, 4) + " must be positive");
   }
   if (!(s.clearance_m >= 0.0) || !std::isfinite(s.clearance_m)) {
-    fail("clearance_m = " + formatNumber(s.clearance_m) + " must be non-negative");
+    fail("clearance_m = " + formatSignificant(s.clearance_m, 4) + " must be non-negative");
   }
   if (s.max_candidates < 1) fail("max_candidates must be at least 1");
   if (!(s.time_budget_s > 0.0)) fail("time_budget_s must be positive");
@@ -525,7 +514,7 @@ GlobalSearchResult globalSearch(const World& world, const PlanarCost& cost,
   const int start_cell = attachCell(grid, world, start, "start", &reason);
   if (start_cell < 0) return finish(GlobalSearchStatus::kStartBlocked, reason);
   if (forbidden && forbidden(goal)) {
-    return finish(GlobalSearchStatus::kGoalBlocked, "goal " + formatPoint(goal) + " is forbidden");
+    return finish(GlobalSearchStatus::kGoalBlocked, "goal " + formatPoint(goal, 3) + " is forbidden");
   }
   const int goal_cell = attachCell(grid, world, goal, "goal", &reason);
   if (goal_cell < 0) return finish(GlobalSearchStatus::kGoalBlocked, reason);
@@ -652,7 +641,7 @@ GlobalSearchResult globalSearch(const World& world, const PlanarCost& cost,
   if (!result.paths.empty()) return finish(GlobalSearchStatus::kOk, "");
   if (result.budget_exhausted) {
     return finish(GlobalSearchStatus::kTimeBudgetExceeded,
-                  "time budget " + formatNumber(settings.time_budget_s) + " s ran out after " +
+                  "time budget " + formatSignificant(settings.time_budget_s, 4) + " s ran out after " +
                       std::to_string(result.expansions) + " expansions, before reaching the goal");
   }
   int obstacle_cells = 0;
@@ -662,10 +651,10 @@ GlobalSearchResult globalSearch(const World& world, const PlanarCost& cost,
     forbidden_cells += (grid.blockedBits(cell) & kForbiddenBit) != 0;
   }
   return finish(GlobalSearchStatus::kUnreachable,
-                "goal " + formatPoint(goal) + " is not connected to start " + formatPoint(start) +
+                "goal " + formatPoint(goal, 3) + " is not connected to start " + formatPoint(start, 3) +
                     " through free cells (" + std::to_string(result.expansions) +
                     " states explored; blocked cells: " + std::to_string(obstacle_cells) +
-                    " by obstacles or bounds at clearance " + formatNumber(grid.clearance()) +
+                    " by obstacles or bounds at clearance " + formatSignificant(grid.clearance(), 4) +
                     " m, " + std::to_string(forbidden_cells) + " forbidden or unacceptable cost" +
                     (signatures.saturated() ? "; max_signatures reached" : "") + ")");
 }
@@ -684,12 +673,12 @@ Trajectory initialTrajectoryFromPath(const GlobalPath& path, const Eigen::Vector
   if (!start_q.allFinite() || !goal_q.allFinite()) fail("start and goal must be finite");
   if (num_intervals < 2) fail("num_intervals = " + std::to_string(num_intervals) + " must be ≥ 2");
   if (!(nominal_speed_mps > 0.0) || !std::isfinite(nominal_speed_mps)) {
-    fail("nominal_speed_mps = " + formatNumber(nominal_speed_mps) + " must be positive");
+    fail("nominal_speed_mps = " + formatSignificant(nominal_speed_mps, 4) + " must be positive");
   }
   if (path.waypoints.size() < 2) fail("the path needs at least 2 waypoints");
   if ((path.waypoints.front() - start_q.head<2>()).norm() > kEndpointTolerance ||
       (path.waypoints.back() - goal_q.head<2>()).norm() > kEndpointTolerance) {
-    fail("start " + formatPoint(start_q.head<2>()) + " or goal " + formatPoint(goal_q.head<2>()) +
+    fail("start " + formatPoint(start_q.head<2>(), 3) + " or goal " + formatPoint(goal_q.head<2>(), 3) +
          " does not match the path's ends");
   }
   double length = 0.0;

@@ -52,9 +52,7 @@ constexpr double kWarnBeta = 1e-6;
 
 // A count: exact up to 10⁹, then three significant digits.
 std::string formatCount(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), value < 1e9 ? "%.0f" : "%.3g", value);
-  return buffer;
+  return value < 1e9 ? formatFixed(value, 0) : formatSignificant(value, 3);
 }
 
 // Value checks on the struct, each failure located through Scenario::locate.

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "riskplan/core/format.h"
 #include "riskplan/sim/interrupt.h"
 
 namespace riskplan {
@@ -72,12 +73,9 @@ void writeText(const fs::path& root, const std::string& relative, const std::str
   file.commit();
 }
 
-// %.9g keeps the CSVs exact enough to replot, and identical text for identical doubles.
-std::string number(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.9g", v);
-  return buffer;
-}
+// 9 significant digits keep the CSVs exact enough to replot, and identical text for identical
+// doubles.
+std::string number(double v) { return formatSignificant(v, 9); }
 
 nlohmann::json vectorJson(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();

@@ -14,8 +14,16 @@ std::string formatNumber(double value);
 // A measured quantity to three significant digits ("-0.05", not "-0.0500000000000001").
 std::string formatMeasure(double value);
 
+// "%.*g": `digits` significant digits (file columns of fixed precision, compact table cells).
+std::string formatSignificant(double value, int digits);
+
+// "%.*f": `decimals` digits after the point.
+std::string formatFixed(double value, int decimals);
+
 // "(x, y)" with formatNumber.
 std::string formatPoint(const Eigen::Vector2d& p);
+// "(x, y)" with formatFixed(·, decimals).
+std::string formatPoint(const Eigen::Vector2d& p, int decimals);
 
 // "a, b, c".
 std::string joinNames(const std::vector<std::string>& names);
