@@ -388,14 +388,7 @@ std::string toString(VariantKind kind) {
 }
 
 SourceLocation CampaignConfig::locate(const std::string& key_path) const {
-  std::string path = key_path;
-  while (true) {
-    const auto it = locations.find(path);
-    if (it != locations.end()) return it->second;
-    if (path.empty()) return {file, 0, 0};
-    const std::size_t cut = path.find_last_of(".[");
-    path = cut == std::string::npos ? "" : path.substr(0, cut);
-  }
+  return locateKey(file, locations, key_path);
 }
 
 int CampaignConfig::oracleIndex() const {
