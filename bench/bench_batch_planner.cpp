@@ -70,13 +70,13 @@ void BM_ReferenceBatchProblem(benchmark::State& state) {
     benchmark::DoNotOptimize(result.trajectory.data().data());
   }
 
-  const PlanReport check = optimizer.evaluatePlan(result.trajectory);
-  state.counters["iterations"] = result.report.iterations;
-  state.counters["usable"] = result.report.solution_usable;
+  const DenseCheck check = optimizer.evaluatePlan(result.trajectory);
+  state.counters["iterations"] = result.solver.iterations;
+  state.counters["usable"] = result.solver.solution_usable;
   state.counters["collision_free"] = check.collision_free;
   state.counters["clearance_m"] = check.min_clearance_m;
   state.counters["length_m"] = check.path_length_m;
-  state.counters["final_cost"] = result.report.final_cost;
+  state.counters["final_cost"] = result.solver.final_cost;
   if (car) state.counters["max_slip_rad"] = check.max_slip_angle_rad;
   state.SetLabel(std::string(car ? "car" : "point") + ", " +
                  (sparse ? "SPARSE_NORMAL_CHOLESKY" : "DENSE_QR") + ", 50 states, M = 5");

@@ -83,7 +83,7 @@ void BM_ReferenceProblemReplan(benchmark::State& state) {
       const PlanUpdate update = planner.update(executed);
       all_usable = all_usable && update.plan_usable;
       total_ms.push_back(1e3 * update.planning_time_s);
-      solve_ms.push_back(1e3 * planner.lastResult().report.solve_time_s);
+      solve_ms.push_back(1e3 * planner.lastResult().solver.solve_time_s);
     }
   }
   state.counters["replan_median_ms"] = percentile(total_ms, 0.5);

@@ -537,7 +537,7 @@ CampaignRun runDrawnEpisode(const CampaignConfig& config, const EpisodeDraw& dra
       step.t_s = r.state.t;
       step.num_samples = r.num_samples;
       step.replanned = r.update.replanned;
-      step.triggered = r.update.triggered;
+      step.triggered = r.update.replan_trigger.has_value();
       step.plan_usable = r.update.plan_usable;
       step.true_hazard = r.true_hazard;
       step.max_plan_risk = r.max_plan_risk;

@@ -335,8 +335,8 @@ class OraclePlanner : public OnlinePlanner {
   Candidate judge(const OptimizationResult& result) const {
     Candidate c;
     c.trajectory = result.trajectory;
-    const PlanReport report = optimizer_.evaluatePlan(c.trajectory);
-    c.usable = result.report.solution_usable && report.collision_free && report.inside_bounds;
+    const DenseCheck report = optimizer_.evaluatePlan(c.trajectory);
+    c.usable = result.solver.solution_usable && report.collision_free && report.inside_bounds;
     c.length_m = report.path_length_m;
     c.max_hazard = 0.0;
     const Trajectory dense = densify(c.trajectory, kCheckPointsPerInterval);

@@ -329,8 +329,7 @@ PlanUpdate BitStarPlanner::update(const RobotState& state) {
     const auto fired = trigger_.check(static_cast<std::size_t>(first - plan_.begin()));
     if (fired) {
       update = replan(state, "replan");
-      update.triggered = true;
-      update.trigger_point = fired->point;
+      update.replan_trigger = fired->point;
       return update;
     }
   }

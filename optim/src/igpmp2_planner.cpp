@@ -72,11 +72,11 @@ std::vector<ReferenceSample> IncrementalGpmp2Planner::reference() const {
   return reference;
 }
 
-PlanReport IncrementalGpmp2Planner::checkRemaining(const Trajectory& trajectory) const {
+DenseCheck IncrementalGpmp2Planner::checkRemaining(const Trajectory& trajectory) const {
   return checkRemainingOf(trajectory, current_);
 }
 
-PlanReport IncrementalGpmp2Planner::checkRemainingOf(const Trajectory& trajectory, int from) const {
+DenseCheck IncrementalGpmp2Planner::checkRemainingOf(const Trajectory& trajectory, int from) const {
   const int remaining = trajectory.numIntervals() - from;
   if (remaining <= 0) return optimizer_.evaluatePlan(trajectory);
   Trajectory tail(trajectory.configurationDim(), remaining, trajectory.dt());
@@ -97,15 +97,15 @@ PlanUpdate IncrementalGpmp2Planner::start(const RobotState& state) {
   }());
   last_result_ = optimizer_.optimize(initial, 1);
   plan_ = last_result_.trajectory;
-  if (last_result_.report.solution_usable) extendIfLate(state, nullptr);
-  const PlanReport check = checkRemaining(plan_);
+  if (last_result_.solver.solution_usable) extendIfLate(state, nullptr);
+  const DenseCheck check = checkRemaining(plan_);
 
   PlanUpdate update;
   update.replanned = true;
-  update.solver_iterations = last_result_.report.iterations;
-  update.plan_usable = last_result_.report.solution_usable && check.collision_free;
-  if (!last_result_.report.solution_usable) {
-    update.note = "initial plan: solver failed: " + last_result_.report.solver_report;
+  update.solver_iterations = last_result_.solver.iterations;
+  update.plan_usable = last_result_.solver.solution_usable && check.collision_free;
+  if (!last_result_.solver.solution_usable) {
+    update.note = "initial plan: solver failed: " + last_result_.solver.solver_report;
   } else if (!check.collision_free) {
     update.note = "initial plan: not collision-free by the dense check (clearance " +
                   std::to_string(check.min_clearance_m) + " m)";
@@ -175,8 +175,8 @@ void IncrementalGpmp2Planner::extendIfLate(const RobotState& state, PlanUpdate* 
   const double time_left = remaining * plan_.dt();
   if (length <= settings_.extend_ratio * speed * time_left) return;
   OptimizationResult result = optimizer_.optimize(retimed(state, remainingWaypoints()), 1);
-  if (!result.report.solution_usable) return;
-  const PlanReport check = checkRemainingOf(result.trajectory, 0);
+  if (!result.solver.solution_usable) return;
+  const DenseCheck check = checkRemainingOf(result.trajectory, 0);
   if (!check.collision_free) return;
   const int added = result.trajectory.numIntervals() - remaining;
   adopt(state, std::move(result));
@@ -243,8 +243,8 @@ PlanUpdate IncrementalGpmp2Planner::firstAccepted(const RobotState& state,
   const double previous_start = start_time_;
   for (std::size_t k = 0; k < initial.size(); ++k) {
     OptimizationResult result = optimizer_.optimize(initial[k], 1);
-    update.solver_iterations += result.report.iterations;
-    if (!result.report.solution_usable) continue;
+    update.solver_iterations += result.solver.iterations;
+    if (!result.solver.solution_usable) continue;
     // Tentatively adopt to build the reference the acceptor judges; restore on refusal.
     adopt(state, std::move(result));
     std::vector<ReferenceSample> candidate = reference();
@@ -342,18 +342,18 @@ PlanUpdate IncrementalGpmp2Planner::update(const RobotState& state) {
   }
   OptimizationResult result = optimizer_.optimize(candidate, k + 1);
   update.replanned = true;
-  update.solver_iterations = result.report.iterations;
-  const PlanReport check =
-      result.report.solution_usable ? checkRemaining(result.trajectory) : PlanReport{};
-  if (result.report.solution_usable && check.collision_free) {
+  update.solver_iterations = result.solver.iterations;
+  const DenseCheck check =
+      result.solver.solution_usable ? checkRemaining(result.trajectory) : DenseCheck{};
+  if (result.solver.solution_usable && check.collision_free) {
     plan_ = result.trajectory;
     last_result_ = std::move(result);
     extendIfLate(state, &update);
   } else {
     // Keep the last good plan, with the executed state written in so the held part is true.
-    update.note = result.report.solution_usable
+    update.note = result.solver.solution_usable
                       ? "replan rejected: remaining plan not collision-free by the dense check"
-                      : "replan failed: " + result.report.solver_report;
+                      : "replan failed: " + result.solver.solver_report;
     plan_ = candidate;
     update.plan_usable = checkRemaining(plan_).collision_free;
   }

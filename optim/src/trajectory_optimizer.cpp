@@ -13,13 +13,7 @@
 #include <vector>
 
 #include "riskplan/factors/gp_motion_model.h"
-#include "riskplan/factors/gp_prior_factor.h"
-#include "riskplan/factors/interpolated_obstacle_factor.h"
-#include "riskplan/factors/interpolated_risk_factor.h"
-#include "riskplan/factors/nonholonomic_factor.h"
-#include "riskplan/factors/obstacle_factor.h"
-#include "riskplan/factors/risk_factor.h"
-#include "riskplan/factors/velocity_limit_factor.h"
+#include "window_problem.h"
 
 namespace riskplan {
 namespace {
@@ -101,161 +95,6 @@ ceres::Solver::Options solverOptions(const OptimizerSettings& s) {
   return options;
 }
 
-// A residual term kept for the per-kind cost breakdown (evaluated directly, which is cheaper
-// than a Problem::Evaluate per kind). The Problem owns both functions.
-struct Term {
-  const ceres::CostFunction* cost_function;
-  const double* blocks[2];
-  const ceres::LossFunction* loss = nullptr;  // user terms only
-};
-
-enum FactorKind { kPrior, kObstacle, kRisk, kNonholonomic, kVelocity, kUser, kNumFactorKinds };
-
-struct WindowTerms {
-  std::vector<Term> terms[kNumFactorKinds];
-};
-
-// What the user's CostTerms add to: the window's problem, shapes checked by CostTermContext.
-class WindowContext final : public CostTermContext {
- public:
-  WindowContext(Trajectory& trajectory, int first_free, std::vector<double> interpolation_times,
-                ceres::Problem& problem, std::vector<Term>& terms)
-      : CostTermContext(trajectory, first_free, std::move(interpolation_times)),
-        trajectory_(trajectory),
-        problem_(problem),
-        terms_(terms) {}
-
- private:
-  void addBlock(std::unique_ptr<ceres::CostFunction> cost,
-                std::unique_ptr<ceres::LossFunction> loss, int a, int b) override {
-    double* x_a = trajectory_.state(a);
-    double* x_b = b < 0 ? nullptr : trajectory_.state(b);
-    // The Problem takes ownership (ProblemOptions' default TAKE_OWNERSHIP) and deletes both
-    // when the window's solve ends.
-    ceres::CostFunction* f = cost.release();
-    ceres::LossFunction* rho = loss.release();
-    if (x_b == nullptr) {
-      problem_.AddResidualBlock(f, rho, x_a);
-    } else {
-      problem_.AddResidualBlock(f, rho, x_a, x_b);
-    }
-    terms_.push_back(Term{f, {x_a, x_b}, rho});
-  }
-
-  Trajectory& trajectory_;
-  ceres::Problem& problem_;
-  std::vector<Term>& terms_;
-};
-
-// The problem of one optimisation window, built in this one place: states [held, N] with
-// held = first_free − 1 and the goal N constant, every factor that touches a free state.
-template <int D>
-struct WindowBuilder {
-  const SignedDistanceField& sdf;
-  const RobotModel& robot;
-  const OptimizerSettings& settings;
-  const ConfigMatrix<D> qc;
-  const std::shared_ptr<const RiskCost> risk_cost;  // null: no risk factors
-
-  WindowTerms build(Trajectory& trajectory, int first_free, ceres::Problem& problem) const {
-    WindowTerms window;
-    const int n = trajectory.numIntervals();
-    const int held = first_free - 1;
-    const double dt = trajectory.dt();
-    const int m = settings.interpolation_points;
-    const bool risk = risk_cost != nullptr;
-
-    auto add = [&](FactorKind kind, ceres::CostFunction* f, double* a, double* b = nullptr) {
-      if (b == nullptr) {
-        problem.AddResidualBlock(f, nullptr, a);
-      } else {
-        problem.AddResidualBlock(f, nullptr, a, b);
-      }
-      window.terms[kind].push_back(Term{f, {a, b}});
-    };
-
-    for (int i = held; i <= n; ++i) problem.AddParameterBlock(trajectory.state(i), 2 * D);
-    problem.SetParameterBlockConstant(trajectory.state(held));
-    problem.SetParameterBlockConstant(trajectory.state(n));
-
-    for (int i = held; i < n; ++i) {
-      double* x_i = trajectory.state(i);
-      double* x_next = trajectory.state(i + 1);
-      add(kPrior, new GpPriorFactor<D>(dt, qc), x_i, x_next);
-      for (int j = 1; j <= m; ++j) {
-        const double tau = j * dt / (m + 1);
-        add(kObstacle,
-            new InterpolatedObstacleFactor<D>(sdf, robot, settings.obstacle_epsilon_m,
-                                              settings.obstacle_sigma, dt, tau),
-            x_i, x_next);
-        if (risk && settings.risk_at_interpolated_points) {
-          add(kRisk, new InterpolatedRiskFactor<D>(risk_cost, settings.risk_sigma, dt, tau), x_i,
-              x_next);
-        }
-      }
-    }
-    for (int i = first_free; i < n; ++i) {
-      double* x = trajectory.state(i);
-      add(kObstacle,
-          new ObstacleFactor<D>(sdf, robot, settings.obstacle_epsilon_m, settings.obstacle_sigma),
-          x);
-      if (risk) add(kRisk, new RiskFactor<D>(risk_cost, settings.risk_sigma), x);
-      if constexpr (D == 3) {  // d = 3 is the car (ObstacleFactor<3> checks the robot)
-        add(kNonholonomic, new NonholonomicFactor(settings.nonholonomic_sigma), x);
-      }
-      if (settings.max_speed_mps) {
-        add(kVelocity, new VelocityLimitFactor<D>(*settings.max_speed_mps, settings.speed_sigma),
-            x);
-      }
-    }
-    // User terms last, so that every factor of a window is built in this one function and
-    // shows up in the per-kind cost breakdown.
-    if (!settings.user_terms.empty()) {
-      std::vector<double> taus;
-      for (int j = 1; j <= m; ++j) taus.push_back(j * dt / (m + 1));
-      WindowContext context(trajectory, first_free, std::move(taus), problem, window.terms[kUser]);
-      for (const std::shared_ptr<const CostTerm>& term : settings.user_terms) {
-        term->addResiduals(context);
-      }
-    }
-    return window;
-  }
-};
-
-double termsCost(const std::vector<Term>& terms, std::vector<double>& scratch) {
-  double cost = 0.0;
-  for (const Term& term : terms) {
-    scratch.resize(static_cast<std::size_t>(term.cost_function->num_residuals()));
-    if (!term.cost_function->Evaluate(term.blocks, scratch.data(), nullptr)) {
-      return std::numeric_limits<double>::quiet_NaN();
-    }
-    double squared_norm = 0.0;
-    for (double r : scratch) squared_norm += r * r;
-    if (term.loss == nullptr) {
-      cost += 0.5 * squared_norm;
-    } else {
-      double rho[3];
-      term.loss->Evaluate(squared_norm, rho);
-      cost += 0.5 * rho[0];
-    }
-  }
-  return cost;
-}
-
-FactorCosts factorCosts(const WindowTerms& window) {
-  std::vector<double> scratch;
-  FactorCosts costs;
-  costs.prior = termsCost(window.terms[kPrior], scratch);
-  costs.obstacle = termsCost(window.terms[kObstacle], scratch);
-  costs.risk = termsCost(window.terms[kRisk], scratch);
-  costs.nonholonomic = termsCost(window.terms[kNonholonomic], scratch);
-  costs.velocity = termsCost(window.terms[kVelocity], scratch);
-  costs.user = termsCost(window.terms[kUser], scratch);
-  costs.total =
-      costs.prior + costs.obstacle + costs.risk + costs.nonholonomic + costs.velocity + costs.user;
-  return costs;
-}
-
 // States [first, N] of a trajectory as a trajectory of their own (times shift by t_first).
 Trajectory tail(const Trajectory& trajectory, int first) {
   if (first == 0) return trajectory;
@@ -263,92 +102,6 @@ Trajectory tail(const Trajectory& trajectory, int first) {
   std::copy(trajectory.data().begin() + static_cast<std::ptrdiff_t>(first) * trajectory.stateDim(),
             trajectory.data().end(), out.state(0));
   return out;
-}
-
-// Fills the dense-check block of *report; shared by the optimiser and the free evaluatePlan.
-// time_offset_s: absolute time of the trajectory's first state.
-void denseCheck(const CollisionChecker& checker, const World& world, const RobotModel& robot,
-                const Trajectory& trajectory, double time_offset_s, const RiskCost* risk_cost,
-                double max_step_m, PlanReport* report_out) {
-  PlanReport& report = *report_out;
-  if (trajectory.numIntervals() < 1) return;
-  if (!(max_step_m > 0.0)) max_step_m = 0.5 * world.occupancy.resolution();
-  const int d = trajectory.configurationDim();
-
-  // Interior points per interval so that every sphere centre moves at most max_step_m between
-  // checks: bound each interval's sphere travel by |Δp| + max|offset|·|Δθ| over a fine probe
-  // sampling, with a 10 % margin for the probe's chord shortfall.
-  double max_offset = 0.0;
-  for (const BodySphere& sphere : robot.spheres()) {
-    max_offset = std::max(max_offset, sphere.offset.norm());
-  }
-  constexpr int kProbeSteps = 16;
-  constexpr double kProbeMargin = 1.1;
-  const Trajectory probe = densify(trajectory, kProbeSteps - 1);
-  // A plan that leaves the world (or is not finite, e.g. a diverged solve) fails the check
-  // outright: the dense check would count it as a collision anyway, and densifying a plan that
-  // jumps by kilometres at max_step_m would exhaust memory.
-  for (int k = 0; k < probe.numStates(); ++k) {
-    const Eigen::Vector2d p = probe.q(k).head<2>();
-    if (!p.allFinite() || !world.bounds.contains(p)) {
-      report.evaluated = true;
-      report.collision_free = false;
-      report.inside_bounds = false;
-      report.min_clearance_m = -kMaxReportedClearance;  // "no clearance at all"
-      report.first_collision_time_s = time_offset_s + probe.time(k);
-      report.num_dense_points = probe.numStates();
-      return;
-    }
-  }
-  double max_interval_travel = 0.0;
-  for (int i = 0; i < trajectory.numIntervals(); ++i) {
-    double travel = 0.0;
-    for (int j = 0; j < kProbeSteps; ++j) {
-      const int k = i * kProbeSteps + j;
-      travel += (probe.q(k + 1).head<2>() - probe.q(k).head<2>()).norm();
-      if (d == 3) travel += max_offset * std::abs(probe.q(k + 1)[2] - probe.q(k)[2]);
-    }
-    max_interval_travel = std::max(max_interval_travel, travel);
-  }
-  const int points_per_interval =
-      std::max(0, static_cast<int>(std::ceil(kProbeMargin * max_interval_travel / max_step_m)) - 1);
-  const Trajectory dense = densify(trajectory, points_per_interval);
-
-  const std::vector<Eigen::VectorXd> qs = configurations(dense);
-  const CollisionReport collision = checker.check(robot, qs);
-  report.evaluated = true;
-  report.collision_free = collision.collision_free;
-  report.inside_bounds = collision.inside_bounds;
-  report.min_clearance_m = collision.min_clearance;
-  report.first_collision_time_s = collision.first_collision_index < 0
-                                      ? -1.0
-                                      : time_offset_s + dense.time(collision.first_collision_index);
-  report.path_length_m = polylineLength(dense);
-  report.num_dense_points = dense.numStates();
-
-  if (risk_cost != nullptr) {
-    report.risk_evaluated = true;
-    report.max_risk = -std::numeric_limits<double>::infinity();
-    for (int i = 0; i < dense.numStates(); ++i) {
-      const Eigen::Vector2d p = dense.q(i).head<2>();
-      const double r = risk_cost->risk(p);
-      if (r > report.max_risk) {
-        report.max_risk = r;
-        report.max_risk_point = p;
-      }
-    }
-  }
-  if (robot.type() == RobotType::kCar) {
-    for (int i = 0; i < dense.numStates(); ++i) {
-      const double* x = dense.state(i);
-      const double speed = std::hypot(x[3], x[4]);
-      if (speed < kSlipMinSpeedMps) continue;
-      const double lateral = x[4] * std::cos(x[2]) - x[3] * std::sin(x[2]);
-      const double longitudinal = x[3] * std::cos(x[2]) + x[4] * std::sin(x[2]);
-      report.max_slip_angle_rad = std::max(report.max_slip_angle_rad,
-                                           std::atan2(std::abs(lateral), std::abs(longitudinal)));
-    }
-  }
 }
 
 }  // namespace
@@ -417,17 +170,17 @@ OptimizationResult TrajectoryOptimizer::optimizeImpl(const Trajectory& initial,
   OptimizationResult result;
   result.trajectory = initial;  // parameter blocks live here; never resized below
 
-  PlanReport& report = result.report;
+  SolverSummary& report = result.solver;
   if (first_free >= initial.numIntervals()) {
     report.solution_usable = true;
     report.termination_type = ceres::CONVERGENCE;
     report.solver_report = "no free states (first_free = N): nothing to optimise";
   } else {
     const bool use_risk = settings_.use_risk && risk_cost_ != nullptr;
-    const WindowBuilder<D> builder{world_->sdf, robot_, settings_, ConfigMatrix<D>(qc_),
+    const window_problem::WindowBuilder<D> builder{world_->sdf, robot_, settings_, ConfigMatrix<D>(qc_),
                                    use_risk ? risk_cost_ : nullptr};
     ceres::Problem problem;
-    const WindowTerms window = builder.build(result.trajectory, first_free, problem);
+    const window_problem::WindowTerms window = builder.build(result.trajectory, first_free, problem);
 
     ceres::Solver::Summary summary;
     ceres::Solve(solverOptions(settings_), &problem, &summary);
@@ -440,7 +193,7 @@ OptimizationResult TrajectoryOptimizer::optimizeImpl(const Trajectory& initial,
     if (!report.solution_usable) {  // keep the last good plan, in place (the terms point here)
       std::copy(initial.data().begin(), initial.data().end(), result.trajectory.state(0));
     }
-    result.costs = factorCosts(window);
+    result.costs = window_problem::factorCosts(window);
   }
   report.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
@@ -448,26 +201,16 @@ OptimizationResult TrajectoryOptimizer::optimizeImpl(const Trajectory& initial,
   if (settings_.compute_report) {
     // Only the window [first_free − 1, N]: the traversed part is history, and checking it
     // would make the per-call work grow with the number of traversed states.
-    denseCheck(checker_, *world_, robot_, tail(result.trajectory, first_free - 1),
-               result.trajectory.time(first_free - 1), risk_cost_.get(),
-               settings_.report_max_step_m, &report);
+    result.check = denseCheck(checker_, *world_, robot_, tail(result.trajectory, first_free - 1),
+                              result.trajectory.time(first_free - 1), risk_cost_.get(),
+                              settings_.report_max_step_m);
   }
   return result;
 }
 
-PlanReport TrajectoryOptimizer::evaluatePlan(const Trajectory& trajectory) const {
-  PlanReport report;
-  denseCheck(checker_, *world_, robot_, trajectory, 0.0, risk_cost_.get(),
-             settings_.report_max_step_m, &report);
-  return report;
-}
-
-PlanReport evaluatePlan(const World& world, const RobotModel& robot, const Trajectory& trajectory,
-                        const RiskCost* risk_cost, double max_step_m) {
-  PlanReport report;
-  denseCheck(CollisionChecker(world), world, robot, trajectory, 0.0, risk_cost, max_step_m,
-             &report);
-  return report;
+DenseCheck TrajectoryOptimizer::evaluatePlan(const Trajectory& trajectory) const {
+  return denseCheck(checker_, *world_, robot_, trajectory, 0.0, risk_cost_.get(),
+                    settings_.report_max_step_m);
 }
 
 }  // namespace riskplan

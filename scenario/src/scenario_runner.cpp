@@ -68,7 +68,7 @@ std::string progressLine(const StepRecord& r, const Scenario& s, int planned_ste
   if (r.rejected_by != PlanTest::kNone) {
     status_text += std::string(" (proposal rejected: ") + toString(r.rejected_by) + ")";
   }
-  if (r.update.triggered) status_text += "  replanning triggered";
+  if (r.update.replan_trigger) status_text += "  replanning triggered";
   const char* status = status_text.c_str();
   if (planned_steps > 0) {
     std::snprintf(buffer, sizeof(buffer),

@@ -626,7 +626,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
   for (const StepRecord& r : result.steps) {
     m.max_tracking_error_m = std::max(m.max_tracking_error_m, r.tracking_error_m);
     m.max_executed_plan_risk = std::max(m.max_executed_plan_risk, r.executed_plan_risk);
-    if (r.update.triggered) ++m.triggers;
+    if (r.update.replan_trigger) ++m.triggers;
     if (r.step == 0) continue;  // the first plan is a batch solve, not a replan
     if (r.update.replanned) {
       ++m.replans;

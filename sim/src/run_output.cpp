@@ -250,9 +250,9 @@ void RunRecorder::finish(const EpisodeResult& result) const {
     std::ostream& out = file.stream();
     out << "step,x,y\n";
     for (const StepRecord& r : result.steps) {
-      if (!r.update.triggered) continue;
-      out << r.step << "," << number(r.update.trigger_point.x()) << ","
-          << number(r.update.trigger_point.y()) << "\n";
+      if (!r.update.replan_trigger) continue;
+      out << r.step << "," << number(r.update.replan_trigger->x()) << ","
+          << number(r.update.replan_trigger->y()) << "\n";
     }
     file.commit();
   }

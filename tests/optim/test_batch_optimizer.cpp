@@ -163,19 +163,19 @@ TEST(TrajectoryOptimizer, PointRobotAroundCentralObstacle) {
   ASSERT_FALSE(denseCollisionCheck(*world, pointRobot(), initial).collision_free);
 
   const OptimizationResult result = optimizer.optimize(initial);
-  ASSERT_TRUE(result.report.solution_usable) << result.report.solver_report;
+  ASSERT_TRUE(result.solver.solution_usable) << result.solver.solver_report;
   const CollisionReport check = denseCollisionCheck(*world, pointRobot(), result.trajectory);
   EXPECT_TRUE(check.collision_free) << "clearance " << check.min_clearance;
-  EXPECT_TRUE(result.report.collision_free);
-  EXPECT_NEAR(result.report.min_clearance_m, check.min_clearance, 0.01);
+  EXPECT_TRUE(result.check.collision_free);
+  EXPECT_NEAR(result.check.min_clearance_m, check.min_clearance, 0.01);
   expectEndpointsHeld(initial, result.trajectory);
   // Around a circle of radius 1.5: longer than the 11.31 m diagonal, not absurdly so.
-  EXPECT_GT(result.report.path_length_m, 11.4);
-  EXPECT_LT(result.report.path_length_m, 13.5);
-  EXPECT_GT(result.report.num_dense_points, 2 * result.report.path_length_m / 0.05);
+  EXPECT_GT(result.check.path_length_m, 11.4);
+  EXPECT_LT(result.check.path_length_m, 13.5);
+  EXPECT_GT(result.check.num_dense_points, 2 * result.check.path_length_m / 0.05);
   EXPECT_GT(result.costs.prior, 0.0);
-  EXPECT_NEAR(result.costs.total, result.report.final_cost, 1e-9 * result.report.final_cost);
-  EXPECT_LT(result.report.final_cost, result.report.initial_cost);
+  EXPECT_NEAR(result.costs.total, result.solver.final_cost, 1e-9 * result.solver.final_cost);
+  EXPECT_LT(result.solver.final_cost, result.solver.initial_cost);
   EXPECT_EQ(result.costs.risk, 0.0);
   EXPECT_EQ(result.costs.nonholonomic, 0.0);
 }
@@ -186,12 +186,12 @@ TEST(TrajectoryOptimizer, CarAroundCentralObstacleRespectsNonholonomy) {
   const Trajectory initial =
       optimizer.initialTrajectory(vec({1, 1, kPi / 4}), vec({9, 9, kPi / 4}));
   const OptimizationResult result = optimizer.optimize(initial);
-  ASSERT_TRUE(result.report.solution_usable) << result.report.solver_report;
+  ASSERT_TRUE(result.solver.solution_usable) << result.solver.solver_report;
   const CollisionReport check = denseCollisionCheck(*world, carRobot(), result.trajectory);
   EXPECT_TRUE(check.collision_free) << "clearance " << check.min_clearance;
   expectEndpointsHeld(initial, result.trajectory);
   EXPECT_LE(maxSlipAngle(result.trajectory), kMaxSlipAngleRad);
-  EXPECT_LE(result.report.max_slip_angle_rad, kMaxSlipAngleRad);
+  EXPECT_LE(result.check.max_slip_angle_rad, kMaxSlipAngleRad);
   // The heading really turns (the car steers around the obstacle, it does not crab).
   double max_heading_change = 0.0;
   for (int i = 0; i < result.trajectory.numStates(); ++i) {
@@ -223,10 +223,10 @@ TEST(TrajectoryOptimizer, PointAndCarThroughCorridor) {
       const Trajectory& initial = initials[k];
       ASSERT_FALSE(denseCollisionCheck(*world, robot, initial).collision_free);
       const OptimizationResult result = optimizer.optimize(initial);
-      ASSERT_TRUE(result.report.solution_usable) << result.report.solver_report;
+      ASSERT_TRUE(result.solver.solution_usable) << result.solver.solver_report;
       const CollisionReport check = denseCollisionCheck(*world, robot, result.trajectory);
       EXPECT_TRUE(check.collision_free) << "clearance " << check.min_clearance;
-      EXPECT_TRUE(result.report.collision_free);
+      EXPECT_TRUE(result.check.collision_free);
       expectEndpointsHeld(initial, result.trajectory);
       if (car) {
         EXPECT_LE(maxSlipAngle(result.trajectory), kMaxSlipAngleRad);
@@ -242,7 +242,7 @@ TEST(TrajectoryOptimizer, HeldStatesAreUntouchedAndEarlierStatesUnused) {
   const TrajectoryOptimizer optimizer(world, pointRobot());
   const OptimizationResult first =
       optimizer.optimize(optimizer.initialTrajectory(vec({1, 1}), vec({9, 9})));
-  ASSERT_TRUE(first.report.solution_usable);
+  ASSERT_TRUE(first.solver.solution_usable);
 
   Trajectory warm = first.trajectory;
   constexpr int kFirstFree = 12;
@@ -253,8 +253,8 @@ TEST(TrajectoryOptimizer, HeldStatesAreUntouchedAndEarlierStatesUnused) {
     for (int j = 0; j < 4; ++j) poisoned.state(i)[j] = std::numeric_limits<double>::quiet_NaN();
   }
   const OptimizationResult again = optimizer.optimize(poisoned, kFirstFree);
-  ASSERT_TRUE(again.report.solution_usable) << again.report.solver_report;
-  EXPECT_GT(again.report.iterations, 0);
+  ASSERT_TRUE(again.solver.solution_usable) << again.solver.solver_report;
+  EXPECT_GT(again.solver.iterations, 0);
   for (int i = 0; i < kFirstFree; ++i) {
     for (int j = 0; j < 4; ++j) {
       const double before = poisoned.state(i)[j];
@@ -273,8 +273,8 @@ TEST(TrajectoryOptimizer, HeldStatesAreUntouchedAndEarlierStatesUnused) {
   }
   // Nothing free: the input comes back unchanged.
   const OptimizationResult none = optimizer.optimize(warm, warm.numIntervals());
-  EXPECT_TRUE(none.report.solution_usable);
-  EXPECT_EQ(none.report.iterations, 0);
+  EXPECT_TRUE(none.solver.solution_usable);
+  EXPECT_EQ(none.solver.iterations, 0);
   EXPECT_EQ(none.trajectory.data(), warm.data());
 }
 
@@ -352,15 +352,15 @@ TEST_F(RiskPlanTest, RiskFactorMovesThePathOutOfTheHighCvarRegion) {
 
   const OptimizationResult blind = risk_free.optimize(initial);
   const OptimizationResult aware = risk_aware.optimize(initial);
-  ASSERT_TRUE(blind.report.solution_usable);
-  ASSERT_TRUE(aware.report.solution_usable) << aware.report.solver_report;
+  ASSERT_TRUE(blind.solver.solution_usable);
+  ASSERT_TRUE(aware.solver.solution_usable) << aware.solver.solver_report;
 
   const double blind_cvar = maxCvarAlong(blind.trajectory);
   const double aware_cvar = maxCvarAlong(aware.trajectory);
   EXPECT_GT(blind_cvar, 2.0 * kAlpha);  // the risk-free plan crosses the peak
   EXPECT_LE(aware_cvar, kAlpha + kCvarTolerance) << "risk-aware plan's max CVaR";
-  EXPECT_NEAR(aware.report.max_risk, aware_cvar, 0.5);  // the report agrees
-  EXPECT_TRUE(aware.report.collision_free);
+  EXPECT_NEAR(aware.check.max_risk, aware_cvar, 0.5);  // the report agrees
+  EXPECT_TRUE(aware.check.collision_free);
   EXPECT_LT(maxTrueHazardAlong(aware.trajectory), kAlpha);
   EXPECT_GT(maxTrueHazardAlong(blind.trajectory), 90.0);
   EXPECT_EQ(blind.costs.risk, 0.0);
@@ -376,11 +376,11 @@ namespace {
 
 // A diverged solve can put states kilometres away or make them NaN; the dense check must
 // reject such a plan at once instead of densifying it into billions of points.
-TEST(PlanReport, PlanLeavingTheWorldFailsTheCheckWithoutDensifying) {
+TEST(DenseCheck, PlanLeavingTheWorldFailsTheCheckWithoutDensifying) {
   const auto world = referenceWorld();
   Trajectory wild = straightLineTrajectory(vec({1, 1}), vec({9, 9}), 49, 10.0);
   wild.setState(20, vec({1e7, -1e7, 0, 0}));
-  const PlanReport report = evaluatePlan(*world, pointRobot(), wild);
+  const DenseCheck report = evaluatePlan(*world, pointRobot(), wild);
   EXPECT_TRUE(report.evaluated);
   EXPECT_FALSE(report.collision_free);
   EXPECT_FALSE(report.inside_bounds);

@@ -110,7 +110,7 @@ TEST(BitStarPlanner, PlansAroundAnObstacleAndPassesTheDenseCheck) {
   ASSERT_TRUE(first.replanned) << first.note;
   EXPECT_TRUE(first.plan_usable);
   EXPECT_TRUE(first.note.empty());
-  EXPECT_FALSE(first.triggered);
+  EXPECT_FALSE(first.replan_trigger.has_value());
   EXPECT_GT(first.solver_iterations, 0);
   ASSERT_FALSE(first.plan.empty());
   EXPECT_DOUBLE_EQ(first.plan.front().t, 0.0);
@@ -179,7 +179,7 @@ TEST(BitStarPlanner, KeepsThePlanUntilASampleRevealsHazardOnIt) {
   const Eigen::Vector2d p1 = sampleReference(planner.plan(), t1).q;
   gp->addSample(p1, 0.5);
   const PlanUpdate kept = planner.update(stateAt(t1, p1));
-  EXPECT_FALSE(kept.triggered);
+  EXPECT_FALSE(kept.replan_trigger.has_value());
   EXPECT_FALSE(kept.replanned);
   EXPECT_TRUE(kept.plan_usable);
   EXPECT_EQ(kept.plan.size(), first.plan.size());
@@ -188,11 +188,12 @@ TEST(BitStarPlanner, KeepsThePlanUntilASampleRevealsHazardOnIt) {
   const Eigen::Vector2d hazard = sampleReference(planner.plan(), t1 + 1.5).q;
   gp->addSample(hazard, 90.0);
   const PlanUpdate changed = planner.update(stateAt(t1, p1));
-  EXPECT_TRUE(changed.triggered);
+  EXPECT_TRUE(changed.replan_trigger.has_value());
   ASSERT_TRUE(changed.replanned) << changed.note;
   EXPECT_TRUE(changed.note.empty());
   EXPECT_TRUE(changed.plan_usable);
-  EXPECT_LT((changed.trigger_point - hazard).norm(), 1.5);
+  ASSERT_TRUE(changed.replan_trigger.has_value());
+  EXPECT_LT((*changed.replan_trigger - hazard).norm(), 1.5);
   EXPECT_DOUBLE_EQ(changed.plan.front().t, t1);
   EXPECT_EQ(Eigen::Vector2d(changed.plan.front().q), p1);
   EXPECT_EQ(Eigen::Vector2d(changed.plan.back().q), kGoal);
@@ -201,7 +202,7 @@ TEST(BitStarPlanner, KeepsThePlanUntilASampleRevealsHazardOnIt) {
   EXPECT_GT(closest, 0.5);
   EXPECT_LT(planner.planCost(), planner.integral().pathCost({p1, kGoal}));
   // The new plan's snapshot is under the new GP: no immediate re-fire.
-  EXPECT_FALSE(planner.update(stateAt(t1, p1)).triggered);
+  EXPECT_FALSE(planner.update(stateAt(t1, p1)).replan_trigger.has_value());
 }
 
 TEST(BitStarPlanner, FailedPlansAreReportedAndTheOldPlanKept) {
@@ -224,7 +225,7 @@ TEST(BitStarPlanner, FailedPlansAreReportedAndTheOldPlanKept) {
   // no valid start, so the old plan stays.
   gp->addSample(sampleReference(first.plan, 2.0).q, 90.0);
   const PlanUpdate failed = planner.update(stateAt(0.5, {5.0, 4.0}));
-  EXPECT_TRUE(failed.triggered);
+  EXPECT_TRUE(failed.replan_trigger.has_value());
   EXPECT_FALSE(failed.replanned);
   EXPECT_TRUE(failed.plan_usable);
   EXPECT_NE(failed.note.find("replan failed"), std::string::npos) << failed.note;
@@ -253,7 +254,7 @@ TEST(BitStarPlanner, HundredsOfReplansInOneProcess) {
       const auto index = static_cast<std::size_t>(ahead - planner.plan().begin());
       gp->addSample(ahead->q, planner.trigger().bounds()[index] + kReadingAboveBound);
       const PlanUpdate update = planner.update(state);
-      ASSERT_TRUE(update.triggered) << "planner " << p << " step " << k;
+      ASSERT_TRUE(update.replan_trigger.has_value()) << "planner " << p << " step " << k;
       ASSERT_TRUE(update.replanned) << update.note;
       ASSERT_TRUE(update.plan_usable);
       ASSERT_EQ(Eigen::Vector2d(update.plan.front().q), Eigen::Vector2d(state.q));

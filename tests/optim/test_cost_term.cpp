@@ -234,11 +234,11 @@ TEST(CostTerm, ItsCostIsReportedAsUserAndChangesThePlan) {
   const Trajectory initial = plain.initialTrajectory(Eigen::Vector2d(1, 1), Eigen::Vector2d(9, 9));
   const OptimizationResult a = plain.optimize(initial);
   const OptimizationResult b = with_term.optimize(initial);
-  ASSERT_TRUE(a.report.solution_usable);
-  ASSERT_TRUE(b.report.solution_usable);
+  ASSERT_TRUE(a.solver.solution_usable);
+  ASSERT_TRUE(b.solver.solution_usable);
   EXPECT_EQ(a.costs.user, 0.0);
   EXPECT_GT(b.costs.user, 0.0);
-  EXPECT_NEAR(b.costs.total, b.report.final_cost, kCostTolerance * b.report.final_cost);
+  EXPECT_NEAR(b.costs.total, b.solver.final_cost, kCostTolerance * b.solver.final_cost);
   // The straight line runs through (5, 5); the term pushes the plan out to (almost) 1 m.
   constexpr double kSoftHingeSlack = 0.05;  // m: the hinge is a soft penalty (σ = 0.05 m)
   EXPECT_LT(minDistanceTo(a.trajectory, Eigen::Vector2d(5, 5)), 0.1);
@@ -264,11 +264,11 @@ TEST(CostTerm, LossFunctionsEnterTheReportedCostAsInTheSolve) {
   const TrajectoryOptimizer optimizer(emptyWorld(), pointRobot(), settings);
   const OptimizationResult result =
       optimizer.optimize(optimizer.initialTrajectory(Eigen::Vector2d(1, 1), Eigen::Vector2d(9, 9)));
-  ASSERT_TRUE(result.report.solution_usable);
+  ASSERT_TRUE(result.solver.solution_usable);
   ASSERT_LT(minDistanceTo(result.trajectory, Eigen::Vector2d(5, 5)), 3.0);  // loss active
   EXPECT_GT(result.costs.user, 0.0);
-  EXPECT_NEAR(result.costs.total, result.report.final_cost,
-              kCostTolerance * result.report.final_cost);
+  EXPECT_NEAR(result.costs.total, result.solver.final_cost,
+              kCostTolerance * result.solver.final_cost);
 }
 
 // x_i, x_{i+1} for d = 2 or 3, away from the hinge's kink and the disc's centre.

@@ -90,8 +90,8 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   // The remaining plan [current_, N] as the simulator's time-stamped reference.
   std::vector<ReferenceSample> reference() const;
   // Dense check of the remaining plan only (traversed states are history, not a plan).
-  PlanReport checkRemaining(const Trajectory& trajectory) const;
-  PlanReport checkRemainingOf(const Trajectory& trajectory, int from) const;
+  DenseCheck checkRemaining(const Trajectory& trajectory) const;
+  DenseCheck checkRemainingOf(const Trajectory& trajectory, int from) const;
   // Flexible arrival: re-times the plan from state when it is late (see settings).
   void extendIfLate(const RobotState& state, PlanUpdate* update);
   // A new trajectory from state through the given positions (configurations) to the goal at

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,9 @@ struct PlanUpdate {
   // The plan now proposed, dense and time-stamped, starting at or before the robot's time and
   // ending at the goal. The safety supervisor decides whether it is executed.
   std::vector<ReferenceSample> plan;
-  bool triggered = false;     // event-triggered replanning fired at this call (sampling planner)
-  Eigen::Vector2d trigger_point = Eigen::Vector2d::Zero();  // the x̄ that fired it
+  // A planner that replans on events (BIT*, docs/math.md#event-trigger): the point whose risk
+  // made it replan at this call. Planners that replan at every step leave it empty.
+  std::optional<Eigen::Vector2d> replan_trigger;
   double plan_cost = 0.0;     // the planner's own objective of the plan (BIT*: J = ∫ f ds)
 };
 

@@ -1,6 +1,6 @@
 #pragma once
 // Batch GPMP2-style trajectory optimisation on Ceres, with the paper's risk factor, and the
-// independent plan report (docs/math.md#gp-prior to #held-states, #risk-factor,
+// independent dense check after each solve (docs/math.md#gp-prior to #held-states, #risk-factor,
 // #reference-problem).
 
 #include <ceres/types.h>
@@ -17,6 +17,7 @@
 #include "riskplan/core/world.h"
 #include "riskplan/gp/risk_cost.h"
 #include "riskplan/optim/cost_term.h"
+#include "riskplan/optim/dense_check.h"
 #include "riskplan/optim/trajectory.h"
 
 namespace riskplan {
@@ -96,26 +97,8 @@ struct FactorCosts {
   double total = 0.0;
 };
 
-struct PlanReport {
-  // Independent dense check: the GP-interpolated path (spacing ≤ report_max_step_m) judged by
-  // checkCollisions against the occupancy grid, not by the optimiser's SDF cost. After
-  // optimize(initial, first_free) it covers the window t ≥ t_{first_free−1};
-  // evaluatePlan covers the whole trajectory.
-  bool evaluated = false;
-  bool collision_free = false;
-  bool inside_bounds = false;
-  double min_clearance_m = 0.0;  // capped at ±kMaxReportedClearance (−cap: the plan leaves the world)
-  double first_collision_time_s = -1;  // absolute trajectory time, −1 when collision-free
-  double path_length_m = 0.0;          // planar, along the dense path
-  int num_dense_points = 0;
-  bool risk_evaluated = false;  // a RiskCost was available
-  double max_risk = 0.0;        // max r_β(ĝ(p)) along the dense path, hazard units
-  Eigen::Vector2d max_risk_point = Eigen::Vector2d::Zero();
-  // Car: max slip angle atan2(|ẏ cos θ − ẋ sin θ|, |ẋ cos θ + ẏ sin θ|) over dense states with
-  // speed ≥ kSlipMinSpeedMps (below it the heading of the velocity is meaningless); 0 otherwise.
-  double max_slip_angle_rad = 0.0;
-
-  // Solver.
+// What Ceres said about one window solve.
+struct SolverSummary {
   bool solution_usable = false;  // ceres::Solver::Summary::IsSolutionUsable()
   int iterations = 0;            // LM iterations (successful + unsuccessful steps)
   double solve_time_s = 0.0;     // problem construction + Solve + cost breakdown, wall clock
@@ -125,13 +108,12 @@ struct PlanReport {
   double final_cost = 0.0;
 };
 
-constexpr double kSlipMinSpeedMps = 0.1;
-
 struct OptimizationResult {
   // The optimised trajectory; the input when the solution is not usable (the last good plan).
   Trajectory trajectory;
   FactorCosts costs;
-  PlanReport report;
+  SolverSummary solver;
+  DenseCheck check;  // evaluated only with settings.compute_report
 };
 
 // Optimises a Trajectory of support states with the factors of riskplan/factors:
@@ -161,8 +143,8 @@ class TrajectoryOptimizer {
   // exceptions thrown by a user term propagate.
   OptimizationResult optimize(const Trajectory& initial, int first_free = 1) const;
 
-  // The independent dense check (PlanReport's first block) of any trajectory.
-  PlanReport evaluatePlan(const Trajectory& trajectory) const;
+  // The independent dense check (dense_check.h) of any trajectory, with this world's checker.
+  DenseCheck evaluatePlan(const Trajectory& trajectory) const;
 
   // Replaces (or, with nullptr, removes) the risk cost used by later solves.
   void setRiskCost(std::shared_ptr<const RiskCost> risk_cost) { risk_cost_ = std::move(risk_cost); }
@@ -183,10 +165,5 @@ class TrajectoryOptimizer {
   Eigen::MatrixXd qc_;        // resolved Qc (d×d)
   CollisionChecker checker_;  // per-world index, built once
 };
-
-// Free-standing independent dense check (builds a CollisionChecker per call).
-// max_step_m ≤ 0 means half the occupancy resolution. risk_cost may be null.
-PlanReport evaluatePlan(const World& world, const RobotModel& robot, const Trajectory& trajectory,
-                        const RiskCost* risk_cost = nullptr, double max_step_m = 0.0);
 
 }  // namespace riskplan
