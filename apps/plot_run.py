@@ -7,68 +7,8 @@ Needs Debian's python3-matplotlib and python3-numpy (hence /usr/bin/python3). Ru
 Exit status: 0 on success, 2 when DIR or a file in it is missing or malformed (the message
 names the file), 3 when matplotlib/numpy cannot be imported.
 
-RUN-DIRECTORY CONTRACT (what `riskplan replay SCENARIO --out DIR` writes)
-=========================================================================
-All numbers are plain decimal text; lengths in m, times in s unless the name says ms.
-CSV files: comma-separated, first line a header naming the columns. Columns may come in any
-order and extra columns are ignored; the ones listed are required. Blank lines are skipped.
-Every value must be finite.
-
-Steps. A step k is one iteration of the online loop: the robot is at x_k, has taken the
-sample z(x_k), has updated the GP (belief after that sample) and has (re)planned or kept its
-plan. Steps are integers, strictly increasing in steps.csv, normally 0, 1, …, N. The first
-step in steps.csv is the initial plan, the last one the end of the run. File names carry the
-step zero-padded to at least 4 digits (step_0007, step_12345).
-
-run.json (required), one object:
-  "scenario"       string   scenario name, shown in titles
-  "planner"        string   "igpmp2" | "bitstar" (any other string is shown verbatim)
-  "robot"          string   "point" | "car" (car: heading arrow drawn from theta)
-  "alpha"          number   hazard bound α; the α level sets are highlighted
-  "risk_metric"    string   "cvar" | "var" | "mean" (names the belief in the colour bar)
-  "beta"           number   tail probability β of the risk metric, in (0, 1)
-  "bounds"         {"min": [x, y], "max": [x, y]}   plotted area, max > min
-  "robot_radius"   number   ≥ 0, drawn as a circle at the robot's position
-  "start", "goal"  [x, y] or [x, y, theta]
-  "snapshot_steps" [int, …] steps that get figures/step_NNNN.png; each must be in steps.csv
-  "animation"      bool     false: no animation.gif (as with --no-animation)
-  Unknown keys are ignored.
-
-fields/grid.json (required): {"x0": m, "y0": m, "dx": m > 0, "nx": int ≥ 2, "ny": int ≥ 2}.
-  Cell-centre grid shared by every field: value (i, j) sits at (x0 + i·dx, y0 + j·dx).
-
-Field CSVs (no header): ny lines of nx comma-separated values; line j holds y = y0 + j·dx,
-  value i on it x = x0 + i·dx (so line 0 is the bottom row, y0).
-  fields/true_hazard.csv         (required) the true hazard g
-  fields/sdf.csv                 (required) signed distance, m; obstacles are sdf ≤ 0
-  fields/belief_step_NNNN.csv    the belief grid (the risk r_β of the GP, or μ when
-                                 risk_metric is "mean") after the sample of step NNNN.
-                                 Required for the first step, the last step and every
-                                 snapshot step; animation frames without one use the latest
-                                 earlier belief, so writing one per step is best.
-
-executed.csv (required, ≥ 1 row): step,t,x,y,theta,true_hazard
-  The executed path, densely (rows for points between steps too), in time order. A row's
-  step is the step whose position it leads to: the row of the start has step = first step,
-  points on the way from x_{k-1} to x_k have step k. "Traversed up to step k" is every row
-  with step ≤ k; the robot is at the last of them. true_hazard = g at (x, y).
-
-plans/plan_step_NNNN.csv: x,y,theta
-  The dense plan made at step NNNN, from the robot's position then to the goal. Write one
-  whenever the plan changes (every step for iGPMP2, at replanning for BIT*); required for
-  the first step. A step without a file shows the latest earlier plan from its point nearest
-  the robot onward. theta may be 0 for the point robot.
-
-samples.csv (required, may be header-only): step,x,y,z   GP samples with the step they were
-  taken at; a figure of step k shows those with step ≤ k.
-triggers.csv (optional, may be header-only): step,x,y    where event-triggered replanning
-  fired; drawn as red stars up to the current step.
-steps.csv (required, ≥ 1 row): step,t,planning_time_ms,max_plan_risk,num_samples,replanned
-  t: time at the step; planning_time_ms: wall time spent planning at it (0 if none);
-  max_plan_risk: max of r_β over the plan in force after the step; num_samples: GP data
-  size; replanned: 1 if a new plan was computed at this step, else 0.
-metrics.json (optional): any JSON object; nested keys are flattened ("a.b") and shown in the
-  summary figure's text box.
+The run directory it reads is specified in docs/run_directory.md ("The plotting contract"):
+the files, columns and conventions checked below, written by sim/src/run_output.cpp.
 
 OUTPUTS
   DIR/figures/initial.png        first step: initial belief and initial plan
@@ -818,7 +758,7 @@ def draw_summary(run, path):
 def parse_args(argv):
     parser = argparse.ArgumentParser(
         prog=PROG, description="Figures and animation for a riskplan run directory "
-        "(contract: see the module docstring of this file).")
+        "(contract: docs/run_directory.md).")
     parser.add_argument("directory", metavar="DIR", help="run directory")
     parser.add_argument("--no-animation", action="store_true", help="skip animation.gif")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")

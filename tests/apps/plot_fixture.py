@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Writes a synthetic riskplan run directory (the contract in apps/plot_run.py's docstring) so
+"""Writes a synthetic riskplan run directory (the contract in docs/run_directory.md) so
 the plotter can be tested without the C++ side.
 
 Usage: /usr/bin/python3 tests/apps/plot_fixture.py DIR [--steps N] [--robot point|car]

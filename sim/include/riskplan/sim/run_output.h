@@ -1,6 +1,6 @@
 #pragma once
-// Writes a run directory in the format apps/plot_run.py reads (its docstring is the
-// contract): fields on a grid, the executed path, every plan, GP samples, triggers, per-step
+// Writes a run directory in the format docs/run_directory.md specifies (the contract
+// apps/plot_run.py reads): fields on a grid, the executed path, every plan, GP samples, triggers, per-step
 // records, run.json, metrics.json (deterministic values only) and timing.json (wall times).
 
 #include <Eigen/Core>
