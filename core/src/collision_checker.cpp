@@ -14,6 +14,7 @@
 // distance found (or the search cap), so a query costs O(min(cap, best)/res) row lookups.
 
 #include "riskplan/core/collision_checker.h"
+#include "riskplan/core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -143,7 +144,7 @@ std::vector<Eigen::VectorXd> densifyPolyline(const std::vector<Eigen::VectorXd>&
                                              double max_step_m) {
   if (!(max_step_m > 0.0) || !std::isfinite(max_step_m)) {
     throw std::invalid_argument("densifyPolyline: max_step_m must be positive and finite, got " +
-                                std::to_string(max_step_m));
+                                formatNumber(max_step_m));
   }
   constexpr double kMaxOutputSize = 1e7;  // guards against a tiny step exhausting memory
   std::vector<Eigen::VectorXd> out;
@@ -169,7 +170,7 @@ std::vector<Eigen::VectorXd> densifyPolyline(const std::vector<Eigen::VectorXd>&
     const double n = std::max(1.0, std::ceil(length / max_step_m));
     total_pieces += n;
     if (total_pieces > kMaxOutputSize) {
-      throw std::invalid_argument("densifyPolyline: max_step_m " + std::to_string(max_step_m) +
+      throw std::invalid_argument("densifyPolyline: max_step_m " + formatNumber(max_step_m) +
                                   " would produce more than 1e7 configurations");
     }
     pieces[i] = static_cast<int>(n);

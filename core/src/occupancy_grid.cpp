@@ -1,4 +1,5 @@
 #include "riskplan/core/occupancy_grid.h"
+#include "riskplan/core/format.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -16,7 +17,7 @@ OccupancyGrid::OccupancyGrid(Eigen::Vector2d origin, double resolution, int widt
   }
   if (!(resolution > 0.0) || !std::isfinite(resolution)) {
     throw std::invalid_argument("OccupancyGrid: resolution must be positive and finite, got " +
-                                std::to_string(resolution));
+                                formatNumber(resolution));
   }
   if (width <= 0 || height <= 0) {
     throw std::invalid_argument("OccupancyGrid: width and height must be positive, got " +
@@ -75,7 +76,7 @@ void validate(const ObstacleSet& obstacles) {
     if (!c.centre.allFinite() || !(c.radius >= 0.0) || !std::isfinite(c.radius)) {
       throw std::invalid_argument("rasterize: circle " + std::to_string(i) +
                                   " needs a finite centre and radius >= 0, got radius " +
-                                  std::to_string(c.radius));
+                                  formatNumber(c.radius));
     }
   }
   for (std::size_t i = 0; i < obstacles.rectangles.size(); ++i) {

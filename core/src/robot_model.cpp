@@ -1,4 +1,5 @@
 #include "riskplan/core/robot_model.h"
+#include "riskplan/core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -36,7 +37,7 @@ RobotModel::RobotModel(RobotType type, std::vector<BodySphere> spheres)
     if (!(s.radius > 0.0) || !std::isfinite(s.radius)) {
       throw std::invalid_argument("RobotModel: sphere " + std::to_string(k) +
                                   " radius must be positive and finite, got " +
-                                  std::to_string(s.radius));
+                                  formatNumber(s.radius));
     }
     if (!s.offset.allFinite()) {
       throw std::invalid_argument("RobotModel: sphere " + std::to_string(k) +

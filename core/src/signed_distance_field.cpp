@@ -28,6 +28,7 @@
 // is the exact gradient of the extension, continuous in value across the border.
 
 #include "riskplan/core/signed_distance_field.h"
+#include "riskplan/core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -114,7 +115,7 @@ SignedDistanceField::SignedDistanceField(Eigen::Vector2d origin, double resoluti
   }
   if (!(resolution > 0.0) || !std::isfinite(resolution)) {
     throw std::invalid_argument("SignedDistanceField: resolution must be positive, got " +
-                                std::to_string(resolution));
+                                formatNumber(resolution));
   }
   if (width <= 0 || height <= 0) {
     throw std::invalid_argument("SignedDistanceField: width and height must be positive, got " +

@@ -1,4 +1,5 @@
 #include "riskplan/factors/gp_motion_model.h"
+#include "riskplan/core/format.h"
 
 #include <Eigen/Cholesky>
 #include <cmath>
@@ -11,7 +12,7 @@ namespace {
 void requirePositiveTime(double tau_s, const char* what) {
   if (!(tau_s > 0.0) || !std::isfinite(tau_s)) {
     throw std::invalid_argument(std::string(what) + " must be positive and finite, got " +
-                                std::to_string(tau_s));
+                                formatNumber(tau_s));
   }
 }
 
@@ -71,7 +72,7 @@ StateMatrix<D> gpWhitening(double tau_s, const ConfigMatrix<D>& qc) {
   Eigen::LLT<StateMatrix<D>> llt(info);
   if (llt.info() != Eigen::Success) {
     throw std::invalid_argument(
-        "Q(tau)^-1 is not positive definite (tau_s = " + std::to_string(tau_s) + ")");
+        "Q(tau)^-1 is not positive definite (tau_s = " + formatNumber(tau_s) + ")");
   }
   return llt.matrixU();
 }
@@ -79,8 +80,8 @@ StateMatrix<D> gpWhitening(double tau_s, const ConfigMatrix<D>& qc) {
 GpInterpolationCoefficients gpInterpolationCoefficients(double tau_s, double dt_s) {
   requirePositiveTime(dt_s, "GP interval dt_s");
   if (!(tau_s >= 0.0 && tau_s <= dt_s)) {
-    throw std::invalid_argument("interpolation time tau_s = " + std::to_string(tau_s) +
-                                " must lie in [0, dt_s = " + std::to_string(dt_s) + "]");
+    throw std::invalid_argument("interpolation time tau_s = " + formatNumber(tau_s) +
+                                " must lie in [0, dt_s = " + formatNumber(dt_s) + "]");
   }
   const double s = tau_s / dt_s;
   const double s2 = s * s;

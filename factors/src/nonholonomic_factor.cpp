@@ -1,4 +1,5 @@
 #include "riskplan/factors/nonholonomic_factor.h"
+#include "riskplan/core/format.h"
 
 #include <stdexcept>
 #include <string>
@@ -7,7 +8,7 @@ namespace riskplan {
 
 NonholonomicFactor::NonholonomicFactor(double sigma_nh) {
   if (!(sigma_nh > 0.0) || !std::isfinite(sigma_nh)) {
-    throw std::invalid_argument("NonholonomicFactor: sigma_nh = " + std::to_string(sigma_nh) +
+    throw std::invalid_argument("NonholonomicFactor: sigma_nh = " + formatNumber(sigma_nh) +
                                 " must be positive");
   }
   inv_sigma_ = 1.0 / sigma_nh;

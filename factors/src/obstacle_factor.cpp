@@ -1,4 +1,5 @@
 #include "riskplan/factors/obstacle_factor.h"
+#include "riskplan/core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -37,11 +38,11 @@ void validateObstacleFactorArguments(const RobotModel& robot, int configuration_
                                 std::to_string(robot.configurationDim()));
   }
   if (!(epsilon_m >= 0.0) || !std::isfinite(epsilon_m)) {
-    throw std::invalid_argument("obstacle epsilon_m = " + std::to_string(epsilon_m) +
+    throw std::invalid_argument("obstacle epsilon_m = " + formatNumber(epsilon_m) +
                                 " must be finite and non-negative");
   }
   if (!(sigma_obs > 0.0) || !std::isfinite(sigma_obs)) {
-    throw std::invalid_argument("obstacle sigma_obs = " + std::to_string(sigma_obs) +
+    throw std::invalid_argument("obstacle sigma_obs = " + formatNumber(sigma_obs) +
                                 " must be positive");
   }
 }

@@ -1,4 +1,5 @@
 #include "riskplan/factors/risk_factor.h"
+#include "riskplan/core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,7 +23,7 @@ void validateRiskFactorArguments(const std::shared_ptr<const RiskCost>& risk_cos
                                  double sigma_risk) {
   if (risk_cost == nullptr) throw std::invalid_argument("risk factor: risk_cost is null");
   if (!(sigma_risk > 0.0) || !std::isfinite(sigma_risk)) {
-    throw std::invalid_argument("risk factor: sigma_risk = " + std::to_string(sigma_risk) +
+    throw std::invalid_argument("risk factor: sigma_risk = " + formatNumber(sigma_risk) +
                                 " must be positive");
   }
 }

@@ -1,4 +1,5 @@
 #include "riskplan/factors/state_prior_factor.h"
+#include "riskplan/core/format.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -17,7 +18,7 @@ StatePriorFactor<D>::StatePriorFactor(const StateVector<D>& mean, const StateVec
   for (int j = 0; j < 2 * D; ++j) {
     if (!(sigmas[j] > 0.0) || !std::isfinite(sigmas[j])) {
       throw std::invalid_argument("StatePriorFactor: sigma[" + std::to_string(j) +
-                                  "] = " + std::to_string(sigmas[j]) + " must be positive");
+                                  "] = " + formatNumber(sigmas[j]) + " must be positive");
     }
   }
   inv_sigma_ = sigmas.cwiseInverse();

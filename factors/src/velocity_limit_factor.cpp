@@ -1,4 +1,5 @@
 #include "riskplan/factors/velocity_limit_factor.h"
+#include "riskplan/core/format.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -11,10 +12,10 @@ VelocityLimitFactor<D>::VelocityLimitFactor(double max_speed_mps, double sigma_m
     : max_speed_mps_(max_speed_mps) {
   if (!(max_speed_mps > 0.0) || !std::isfinite(max_speed_mps)) {
     throw std::invalid_argument("VelocityLimitFactor: max_speed_mps = " +
-                                std::to_string(max_speed_mps) + " must be positive");
+                                formatNumber(max_speed_mps) + " must be positive");
   }
   if (!(sigma_mps > 0.0) || !std::isfinite(sigma_mps)) {
-    throw std::invalid_argument("VelocityLimitFactor: sigma_mps = " + std::to_string(sigma_mps) +
+    throw std::invalid_argument("VelocityLimitFactor: sigma_mps = " + formatNumber(sigma_mps) +
                                 " must be positive");
   }
   inv_sigma_ = 1.0 / sigma_mps;

@@ -31,7 +31,7 @@ namespace {
 void requirePositive(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw std::invalid_argument(std::string("BitStarPlanner: ") + name +
-                                " must be positive and finite, got " + std::to_string(value));
+                                " must be positive and finite, got " + formatNumber(value));
   }
 }
 
@@ -53,7 +53,7 @@ const BitStarPlannerSettings& validated(const BitStarPlannerSettings& s, const R
   }
   if (!(s.clearance_margin_m >= 0.0) || !std::isfinite(s.clearance_margin_m)) {
     throw std::invalid_argument("BitStarPlanner: clearance_margin_m must be ≥ 0, got " +
-                                std::to_string(s.clearance_margin_m));
+                                formatNumber(s.clearance_margin_m));
   }
   if (s.samples_per_batch == 0u) {
     throw std::invalid_argument("BitStarPlanner: samples_per_batch must be positive");
@@ -126,7 +126,7 @@ BitStarPlanner::BitStarPlanner(const World& world, const RobotModel& robot, Risk
   const Eigen::Vector2d high = world_.bounds.max.array() - radius;
   if (!(low.array() < high.array()).all()) {
     throw std::invalid_argument("BitStarPlanner: world bounds too small for robot radius " +
-                                std::to_string(radius));
+                                formatNumber(radius));
   }
   o.space = std::make_shared<ob::RealVectorStateSpace>(2u);
   ob::RealVectorBounds bounds(2u);
@@ -149,7 +149,7 @@ BitStarPlanner::BitStarPlanner(const World& world, const RobotModel& robot, Risk
   if (!o.si->isValid(goal_state.get())) {
     throw std::invalid_argument("BitStarPlanner: goal " + formatPoint(goal_) +
                                 " is outside the bounds shrunk by the robot radius or within " +
-                                std::to_string(o.required_clearance_m) + " m of an obstacle");
+                                formatNumber(o.required_clearance_m) + " m of an obstacle");
   }
   o.pdef = std::make_shared<ob::ProblemDefinition>(o.si);
   o.pdef->setGoalState(goal_state.get(), 1e-9);
@@ -218,7 +218,7 @@ BitStarSolution BitStarPlanner::solve(const Eigen::Vector2d& from, double budget
   if (!o.si->isValid(start.get())) {
     out.message = "start " + formatPoint(from) +
                   " is invalid (outside the shrunk bounds or SDF clearance ≤ " +
-                  std::to_string(o.required_clearance_m) + " m)";
+                  formatNumber(o.required_clearance_m) + " m)";
     return out;
   }
   if ((goal_ - from).norm() <= 1e-9) {

@@ -1,4 +1,5 @@
 #include "riskplan/optim/bitstar_trigger.h"
+#include "riskplan/core/format.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -11,8 +12,8 @@ namespace {
 const ReplanTriggerParameters& validated(const ReplanTriggerParameters& p) {
   // RiskMetric checks each β ∈ (0, 1) itself; the ordering is the trigger's own condition.
   if (!(p.snapshot_beta < p.beta)) {
-    throw std::invalid_argument("ReplanTrigger: snapshot_beta (" + std::to_string(p.snapshot_beta) +
-                                ") must be smaller than beta (" + std::to_string(p.beta) + ")");
+    throw std::invalid_argument("ReplanTrigger: snapshot_beta (" + formatNumber(p.snapshot_beta) +
+                                ") must be smaller than beta (" + formatNumber(p.beta) + ")");
   }
   return p;
 }

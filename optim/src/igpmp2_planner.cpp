@@ -1,4 +1,5 @@
 #include "riskplan/optim/igpmp2_planner.h"
+#include "riskplan/core/format.h"
 
 #include <chrono>
 #include <cmath>
@@ -108,7 +109,7 @@ PlanUpdate IncrementalGpmp2Planner::start(const RobotState& state) {
     update.note = "initial plan: solver failed: " + last_result_.solver.solver_report;
   } else if (!check.collision_free) {
     update.note = "initial plan: not collision-free by the dense check (clearance " +
-                  std::to_string(check.min_clearance_m) + " m)";
+                  formatNumber(check.min_clearance_m) + " m)";
   }
   update.plan = reference();
   update.planning_time_s = secondsSince(started);
@@ -326,7 +327,7 @@ PlanUpdate IncrementalGpmp2Planner::update(const RobotState& state) {
   const int k = std::min(current_ + 1, plan_.numIntervals());
   if (std::abs(state.t - (start_time_ + plan_.time(k))) > 1e-6) {
     throw std::invalid_argument("IncrementalGpmp2Planner::update: robot time " +
-                                std::to_string(state.t) + " s is not support time t_" +
+                                formatNumber(state.t) + " s is not support time t_" +
                                 std::to_string(k));
   }
   Trajectory candidate = plan_;

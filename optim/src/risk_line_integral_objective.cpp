@@ -20,6 +20,7 @@
 // same to 0.01 % under the exact f (bench_bitstar). kExact remains the default.
 
 #include "riskplan/optim/risk_line_integral_objective.h"
+#include "riskplan/core/format.h"
 
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/ProblemDefinition.h>
@@ -56,7 +57,7 @@ RiskLineIntegral::RiskLineIntegral(RiskCost cost, RiskLineIntegralSettings setti
     : cost_(std::move(cost)), settings_(settings) {
   if (!(settings_.resolution_m > 0.0) || !std::isfinite(settings_.resolution_m)) {
     throw std::invalid_argument("RiskLineIntegral: resolution_m must be positive and finite, got " +
-                                std::to_string(settings_.resolution_m));
+                                formatNumber(settings_.resolution_m));
   }
   if (settings_.evaluation == RiskFieldEvaluation::kLazyGrid) {
     if (settings_.field) {
@@ -65,7 +66,7 @@ RiskLineIntegral::RiskLineIntegral(RiskCost cost, RiskLineIntegralSettings setti
     if (!(settings_.grid_spacing_m > 0.0) || !std::isfinite(settings_.grid_spacing_m)) {
       throw std::invalid_argument(
           "RiskLineIntegral: grid_spacing_m must be positive and finite, got " +
-          std::to_string(settings_.grid_spacing_m));
+          formatNumber(settings_.grid_spacing_m));
     }
     grid_ = std::make_unique<LazyGrid>();
     grid_->spacing = settings_.grid_spacing_m;

@@ -1,4 +1,5 @@
 #include "riskplan/optim/trajectory.h"
+#include "riskplan/core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,7 +30,7 @@ Trajectory::Trajectory(int configuration_dim, int num_intervals, double dt_s)
                                 " must be at least 1");
   }
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
-    throw std::invalid_argument("Trajectory: dt_s = " + std::to_string(dt_s) +
+    throw std::invalid_argument("Trajectory: dt_s = " + formatNumber(dt_s) +
                                 " must be positive and finite");
   }
   data_.assign(static_cast<std::size_t>(num_intervals + 1) * 2 * configuration_dim, 0.0);
@@ -70,7 +71,7 @@ Trajectory straightLineTrajectory(const Eigen::VectorXd& start_q, const Eigen::V
   }
   if (!(total_time_s > 0.0) || !std::isfinite(total_time_s)) {
     throw std::invalid_argument("straightLineTrajectory: total_time_s = " +
-                                std::to_string(total_time_s) + " must be positive");
+                                formatNumber(total_time_s) + " must be positive");
   }
   if (!std::isfinite(perpendicular_offset_m)) {
     throw std::invalid_argument("straightLineTrajectory: perpendicular_offset_m must be finite");
@@ -123,7 +124,7 @@ Trajectory polylineTrajectory(const std::vector<Eigen::VectorXd>& waypoints, int
   }
   if (!(total_time_s > 0.0) || !std::isfinite(total_time_s)) {
     throw std::invalid_argument(
-        "polylineTrajectory: total_time_s = " + std::to_string(total_time_s) + " must be positive");
+        "polylineTrajectory: total_time_s = " + formatNumber(total_time_s) + " must be positive");
   }
   if (num_intervals < 1) {
     throw std::invalid_argument("polylineTrajectory: num_intervals = " +

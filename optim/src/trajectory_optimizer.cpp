@@ -1,4 +1,5 @@
 #include "riskplan/optim/trajectory_optimizer.h"
+#include "riskplan/core/format.h"
 
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -21,7 +22,7 @@ namespace {
 void requirePositive(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw std::invalid_argument(std::string("OptimizerSettings.") + name + " = " +
-                                std::to_string(value) + " must be positive and finite");
+                                formatNumber(value) + " must be positive and finite");
   }
 }
 
@@ -34,7 +35,7 @@ void validateSettings(const OptimizerSettings& s) {
   requirePositive(s.obstacle_sigma, "obstacle_sigma");
   if (!(s.obstacle_epsilon_m >= 0.0) || !std::isfinite(s.obstacle_epsilon_m)) {
     throw std::invalid_argument(
-        "OptimizerSettings.obstacle_epsilon_m = " + std::to_string(s.obstacle_epsilon_m) +
+        "OptimizerSettings.obstacle_epsilon_m = " + formatNumber(s.obstacle_epsilon_m) +
         " must be finite and non-negative");
   }
   if (s.interpolation_points < 0) {
@@ -68,7 +69,7 @@ void validateSettings(const OptimizerSettings& s) {
   }
   if (!(s.report_max_step_m >= 0.0) || !std::isfinite(s.report_max_step_m)) {
     throw std::invalid_argument(
-        "OptimizerSettings.report_max_step_m = " + std::to_string(s.report_max_step_m) +
+        "OptimizerSettings.report_max_step_m = " + formatNumber(s.report_max_step_m) +
         " must be finite and non-negative");
   }
 }

@@ -353,9 +353,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     const Eigen::Vector2d p = position(s);
     const double z = sensor.measure(p);
     if (!std::isfinite(z)) {
-      throw std::runtime_error("hazard sensor returned a non-finite reading at (" +
-                               std::to_string(p.x()) + ", " + std::to_string(p.y()) +
-                               ") in step " + std::to_string(step));
+      throw std::runtime_error("hazard sensor returned a non-finite reading at " +
+                               formatPoint(p) + " in step " + std::to_string(step));
     }
     gp->addSample(p, z);
     result.samples.push_back({step, p, z});
