@@ -19,6 +19,7 @@
 #include "riskplan/core/format.h"
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/eval/campaign.h"
+#include "campaign_internal.h"
 #include "riskplan/scenario/scenario_runner.h"
 
 namespace riskplan {
