@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -362,21 +363,14 @@ std::string readPlannerSection(YamlReader* reader, const YAML::Node& node, const
   const YamlSection section_planner = reader->section(node, path, {"type", "igpmp2", "bitstar"});
   std::string type;
   if (section_planner.has("type")) {
+    // The caller's extra types are accepted and leave planner.type alone (nullopt).
+    std::vector<std::pair<std::string, std::optional<PlannerKind>>> kinds{
+        {"igpmp2", PlannerKind::kIgpmp2}, {"bitstar", PlannerKind::kBitStar}};
+    for (const std::string& extra : extra_types) kinds.emplace_back(extra, std::nullopt);
+    const std::optional<PlannerKind> kind = reader->choice<std::optional<PlannerKind>>(
+        section_planner.get("type"), section_planner.path("type"), kinds);
+    if (kind) planner.type = *kind;
     section_planner.read("type", &type);
-    std::vector<std::pair<std::string, PlannerKind>> kinds{{"igpmp2", PlannerKind::kIgpmp2},
-                                                           {"bitstar", PlannerKind::kBitStar}};
-    if (std::find(extra_types.begin(), extra_types.end(), type) == extra_types.end()) {
-      if (!extra_types.empty()) {
-        std::vector<std::string> names{"igpmp2", "bitstar"};
-        names.insert(names.end(), extra_types.begin(), extra_types.end());
-        if (type != "igpmp2" && type != "bitstar") {
-          reader->fail(section_planner.path("type"),
-                       "must be one of " + joinNames(names) + ", got '" + type + "'");
-        }
-      }
-      planner.type =
-          reader->choice<PlannerKind>(section_planner.get("type"), section_planner.path("type"), kinds);
-    }
   }
   if (section_planner.has("igpmp2")) {
     Igpmp2Settings& s = planner.igpmp2;
