@@ -57,17 +57,24 @@ Eigen::VectorXd IncrementalGpmp2Planner::heldState(const RobotState& state, int 
 }
 
 std::vector<ReferenceSample> IncrementalGpmp2Planner::reference() const {
-  const int d = plan_.configurationDim();
+  return referenceOf(plan_, current_, start_time_);
+}
+
+std::vector<ReferenceSample> IncrementalGpmp2Planner::referenceOf(const Trajectory& trajectory,
+                                                                  int from,
+                                                                  double start_time) const {
+  const int d = trajectory.configurationDim();
   const int points = settings_.reference_points_per_interval;
   std::vector<ReferenceSample> reference;
-  reference.reserve(static_cast<std::size_t>(plan_.numIntervals() - current_) * (points + 1) + 1);
-  const double dt = plan_.dt();
-  for (int i = current_; i <= plan_.numIntervals(); ++i) {
-    const int inner = i < plan_.numIntervals() ? points + 1 : 1;
+  reference.reserve(static_cast<std::size_t>(trajectory.numIntervals() - from) * (points + 1) + 1);
+  const double dt = trajectory.dt();
+  for (int i = from; i <= trajectory.numIntervals(); ++i) {
+    const int inner = i < trajectory.numIntervals() ? points + 1 : 1;
     for (int j = 0; j < inner; ++j) {
-      const double t = plan_.time(i) + dt * j / (points + 1);
-      const Eigen::VectorXd x = j == 0 ? Eigen::VectorXd(plan_.x(i)) : plan_.interpolate(t);
-      reference.push_back({start_time_ + t, x.head(d), x.tail(d)});
+      const double t = trajectory.time(i) + dt * j / (points + 1);
+      const Eigen::VectorXd x =
+          j == 0 ? Eigen::VectorXd(trajectory.x(i)) : trajectory.interpolate(t);
+      reference.push_back({start_time + t, x.head(d), x.tail(d)});
     }
   }
   return reference;
@@ -187,36 +194,12 @@ void IncrementalGpmp2Planner::extendIfLate(const RobotState& state, PlanUpdate* 
   }
 }
 
-std::vector<Trajectory> IncrementalGpmp2Planner::globalInitialisations(const RobotState& state) const {
-  std::vector<Trajectory> out;
-  const std::shared_ptr<const RiskCost>& risk = optimizer_.riskCost();
-  if (!settings_.global_repair || risk == nullptr || !optimizer_.settings().use_risk) return out;
-  GlobalSearchSettings search = settings_.global_search;
-  search.clearance_m = std::max(search.clearance_m, optimizer_.robot().boundingRadius() +
-                                                        0.5 * search.resolution_m);
-  const double forbidden = settings_.forbidden_risk;
-  const GlobalSearchResult found = globalSearch(
-      optimizer_.world(), [&risk](const Eigen::Vector2d& x) { return risk->evaluate(x, false).cost; },
-      state.q.head<2>(), goal_q_.head<2>(), search,
-      [&risk, forbidden](const Eigen::Vector2d& x) { return risk->risk(x) > forbidden; });
-  for (const GlobalPath& path : found.paths) {
-    if (!(path.length_m > 0.0)) continue;
-    try {
-      out.push_back(alongPath(state, path, goal_q_));
-    } catch (const std::invalid_argument&) {
-      // A path whose ends do not match the state (e.g. snapped off the grid): skip it.
-    }
-  }
-  return out;
-}
-
 PlanUpdate IncrementalGpmp2Planner::repair(const RobotState& state, const PlanAcceptor& accept) {
   const auto started = std::chrono::steady_clock::now();
   std::vector<Trajectory> initial;
   if (plan_.numStates() > 0 && current_ < plan_.numIntervals()) {
     initial.push_back(retimed(state, remainingWaypoints()));
   }
-  for (Trajectory& t : globalInitialisations(state)) initial.push_back(std::move(t));
   const Trajectory line = retimed(state, {});
   initial.push_back(line);
   for (double offset : settings_.repair_offsets_m) {

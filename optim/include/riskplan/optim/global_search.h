@@ -1,7 +1,7 @@
 #pragma once
 // Global search on a grid over the known world and a risk cost: the best path in each of up
 // to max_candidates distinct homotopy classes, as seeds for the trajectory optimiser
-// (docs/math.md, global search).
+// (docs/math.md#global-search).
 //
 // Grid. Cells of resolution_m over the world bounds; cell (ix, iy) has its centre at
 // bounds.min + ((ix + ½)·res, (iy + ½)·res). A cell is blocked when its centre has

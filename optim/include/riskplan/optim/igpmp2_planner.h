@@ -30,15 +30,6 @@ struct IncrementalPlannerSettings {
   // repair(): lateral bends (m, sin profile to the line's left; negative = right) of the
   // straight line from the robot to the goal, tried after the re-timed last plan and the line.
   std::vector<double> repair_offsets_m{1.0, -1.0, 2.5, -2.5};
-  // repair(): also seed from a global search on the belief (global_search.h) — the cheapest
-  // path in each of several homotopy classes over f, with cells where r_β > forbidden_risk
-  // blocked — so a repair can switch to the other side of an obstacle or a hazard. Tried
-  // right after the re-timed last plan. Off without a risk cost, and off by default: on the
-  // shipped source_on_line it led a repair along the α contour (max g 33 > α) — the seeds
-  // ride the belief, which lags the truth; the hybrid planner (next issue) is to measure it.
-  bool global_repair = false;
-  GlobalSearchSettings global_search{0.2, 0.3, 3, 0.2};
-  double forbidden_risk = std::numeric_limits<double>::infinity();  // the plan check's α
 };
 
 // Step k: the robot has reached support time t_k. The executed state (position, heading,
@@ -65,9 +56,9 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   PlanUpdate start(const RobotState& state) override;
   PlanUpdate update(const RobotState& state) override;
   // Restarts from state (held as x_0 of a new trajectory at the same Δ) and tries, in order:
-  // the last plan's remaining path re-timed from state, the global search's candidates (best
-  // first), the straight line to the goal, and the line bent by each of repair_offsets_m; the
-  // first whose solution is usable and that accept passes is adopted.
+  // the last plan's remaining path re-timed from state, the straight line to the goal, and the
+  // line bent by each of repair_offsets_m; the first whose solution is usable and that accept
+  // passes is adopted. (HybridPlanner tries the global search's candidates first.)
   PlanUpdate repair(const RobotState& state, const PlanAcceptor& accept) override;
   // Initial trajectory along the route at speed_mps (≤ 0: the nominal speed;
   // initialTrajectoryFromPath; the
@@ -83,12 +74,15 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   const OptimizationResult& lastResult() const { return last_result_; }
   const TrajectoryOptimizer& optimizer() const { return optimizer_; }
 
- private:
+ protected:
   // Executed state written into the plan's layout; θ unwrapped to the plan's branch.
   Eigen::VectorXd heldState(const RobotState& state, int index,
                             const Trajectory* on = nullptr) const;
   // The remaining plan [current_, N] as the simulator's time-stamped reference.
   std::vector<ReferenceSample> reference() const;
+  // The same for any trajectory: states [from, N], times offset by start_time.
+  std::vector<ReferenceSample> referenceOf(const Trajectory& trajectory, int from,
+                                           double start_time) const;
   // Dense check of the remaining plan only (traversed states are history, not a plan).
   DenseCheck checkRemaining(const Trajectory& trajectory) const;
   DenseCheck checkRemainingOf(const Trajectory& trajectory, int from) const;
@@ -114,8 +108,6 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   // max_interval_ratio cap]: the interval count of a plan re-timed or laid along a path.
   int intervalsAt(double length_m, double speed_mps, double dt) const;
   double intervalDuration() const;  // Δ of the plan, or of the first plan before there is one
-  // Initial trajectories from the global search on the current belief (empty without one).
-  std::vector<Trajectory> globalInitialisations(const RobotState& state) const;
 
   TrajectoryOptimizer optimizer_;
   IncrementalPlannerSettings settings_;

@@ -32,6 +32,16 @@ struct RobotState {
 // ends outside [t_front, t_back]. Throws std::invalid_argument for an empty reference.
 ReferenceSample sampleReference(const std::vector<ReferenceSample>& reference, double t);
 
+// A global search on the belief made at a step (HybridPlanner): why, how long, what it found.
+struct GlobalSearchRecord {
+  std::string trigger;     // "start", "rejected", "margin", "crossing" or "period"
+  double time_s = 0.0;     // the search and the candidates' optimisations, wall clock
+  int candidates = 0;      // homotopy classes found and optimised
+  int passed = 0;          // candidates that passed the plan check
+  int winner = 0;          // 1-based index of the adopted candidate (cheapest class first); 0: none
+  std::string outcome;     // one line: what was adopted and why, or why nothing was
+};
+
 struct PlanUpdate {
   bool replanned = false;     // a new plan was computed at this call
   bool plan_usable = true;    // the planner's own verdict on the plan it holds now
@@ -45,6 +55,7 @@ struct PlanUpdate {
   // made it replan at this call. Planners that replan at every step leave it empty.
   std::optional<Eigen::Vector2d> replan_trigger;
   double plan_cost = 0.0;     // the planner's own objective of the plan (BIT*: J = ∫ f ds)
+  std::optional<GlobalSearchRecord> global_search;  // set when a global search ran at this call
 };
 
 // The supervisor's acceptance test, handed to OnlinePlanner::repair: true when the plan may be
