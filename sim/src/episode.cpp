@@ -446,6 +446,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     PlanUpdate repaired = planner.repair(s, acceptor(s));
     r.update.planning_time_s += repaired.planning_time_s;
     r.update.solver_iterations += repaired.solver_iterations;
+    if (repaired.global_search) r.update.global_search = repaired.global_search;
     if (repaired.plan_usable && !repaired.plan.empty()) {
       r.update.note = repaired.note;
       follow(r, s, std::move(repaired.plan), StepStatus::kRepaired);
@@ -622,7 +623,9 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
   m.steps = static_cast<int>(result.steps.size()) - 1;
   m.num_samples = gp->numSamples();
   std::vector<double> replan_ms;
+  std::vector<double> search_ms;
   for (const StepRecord& r : result.steps) {
+    if (r.update.global_search) search_ms.push_back(1e3 * r.update.global_search->time_s);
     m.max_tracking_error_m = std::max(m.max_tracking_error_m, r.tracking_error_m);
     m.max_executed_plan_risk = std::max(m.max_executed_plan_risk, r.executed_plan_risk);
     if (r.update.replan_trigger) ++m.triggers;
@@ -645,6 +648,10 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
   m.planning_time_median_ms = percentile(replan_ms, 0.5);
   m.planning_time_p95_ms = percentile(replan_ms, 0.95);
   m.planning_time_max_ms = replan_ms.empty() ? 0.0 : *std::max_element(replan_ms.begin(), replan_ms.end());
+  m.global_searches = static_cast<int>(search_ms.size());
+  m.global_search_median_ms = percentile(search_ms, 0.5);
+  m.global_search_p95_ms = percentile(search_ms, 0.95);
+  m.global_search_max_ms = search_ms.empty() ? 0.0 : *std::max_element(search_ms.begin(), search_ms.end());
   return result;
 }
 

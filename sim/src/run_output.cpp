@@ -147,6 +147,7 @@ std::string metricsToJson(const EpisodeMetrics& m, int indent) {
   j["exploring_steps"] = m.exploring;
   j["max_executed_plan_risk"] = m.max_executed_plan_risk;
   j["triggers"] = m.triggers;
+  j["global_searches"] = m.global_searches;
   j["max_tracking_error_m"] = m.max_tracking_error_m;
   j["num_samples"] = m.num_samples;
   return j.dump(indent);
@@ -261,19 +262,30 @@ void RunRecorder::finish(const EpisodeResult& result) const {
   timing["planning_time_median_ms"] = result.metrics.planning_time_median_ms;
   timing["planning_time_p95_ms"] = result.metrics.planning_time_p95_ms;
   timing["planning_time_max_ms"] = result.metrics.planning_time_max_ms;
+  timing["global_search_median_ms"] = result.metrics.global_search_median_ms;
+  timing["global_search_p95_ms"] = result.metrics.global_search_p95_ms;
+  timing["global_search_max_ms"] = result.metrics.global_search_max_ms;
   nlohmann::json per_step = nlohmann::json::array();
   {
     AtomicFile file(root, "steps.csv");
     std::ostream& out = file.stream();
     out << "step,t,planning_time_ms,max_plan_risk,num_samples,replanned,solver_iterations,"
-           "tracking_error_m,plan_usable,status,rejected_by,executed_plan_risk\n";
+           "tracking_error_m,plan_usable,status,rejected_by,executed_plan_risk,global_search,"
+           "global_search_ms,candidates,candidates_passed,winner\n";
     for (const StepRecord& r : result.steps) {
       out << r.step << "," << number(r.state.t) << "," << number(1e3 * r.update.planning_time_s)
           << "," << number(r.max_plan_risk) << "," << r.num_samples << ","
           << (r.update.replanned ? 1 : 0) << "," << r.update.solver_iterations << ","
           << number(r.tracking_error_m) << "," << (r.update.plan_usable ? 1 : 0) << ","
           << toString(r.status) << "," << toString(r.rejected_by) << ","
-          << number(r.executed_plan_risk) << "\n";
+          << number(r.executed_plan_risk) << ",";
+      if (r.update.global_search) {
+        const GlobalSearchRecord& g = *r.update.global_search;
+        out << g.trigger << "," << number(1e3 * g.time_s) << "," << g.candidates << ","
+            << g.passed << "," << g.winner << "\n";
+      } else {
+        out << ",0,0,0,0\n";
+      }
       per_step.push_back(1e3 * r.update.planning_time_s);
     }
     file.commit();

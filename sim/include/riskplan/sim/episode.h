@@ -144,6 +144,10 @@ struct EpisodeMetrics {
   std::string verdict_reason;
   double max_executed_plan_risk = 0.0; // max over steps of executed_plan_risk
   int triggers = 0;
+  int global_searches = 0;               // steps at which the hybrid planner searched (start included)
+  double global_search_median_ms = 0.0;  // their wall-clock times (search + candidate solves)
+  double global_search_p95_ms = 0.0;
+  double global_search_max_ms = 0.0;
   double max_tracking_error_m = 0.0;
   std::size_t num_samples = 0;
   double final_goal_distance_m = 0.0;
