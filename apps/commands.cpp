@@ -206,7 +206,7 @@ int validateCommand(const std::string& scenario_path, std::ostream& out, std::os
   try {
     const Scenario scenario = loadChecked(scenario_path, err);
     out << scenario_path << ": ok (" << scenario.name << ", "
-        << (scenario.planner.type == PlannerKind::kIgpmp2 ? "igpmp2" : "bitstar") << ", "
+        << toString(scenario.planner.type) << ", "
         << toString(scenario.robot.type) << " robot)\n";
     if (explain) {
       for (const std::string& line : scenarioExplanation(scenario)) out << "  " << line << "\n";

@@ -313,8 +313,9 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
          "variant names use letters, digits, '_', '-' and '.' only, got '" + v.name + "'");
   }
   const Scenario& base = config_.base;
-  v.kind = base.planner.type == PlannerKind::kBitStar ? VariantKind::kBitStar
-                                                      : VariantKind::kIgpmp2;
+  v.kind = base.planner.type == PlannerKind::kBitStar  ? VariantKind::kBitStar
+           : base.planner.type == PlannerKind::kHybrid ? VariantKind::kHybrid
+                                                       : VariantKind::kIgpmp2;
   v.planner = base.planner;
   v.risk = base.risk;
   const std::string planner_path = s.path("planner");
@@ -333,6 +334,7 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
     if (type == "oracle") v.kind = VariantKind::kOracle;
     if (type == "bitstar") v.kind = VariantKind::kBitStar;
     if (type == "igpmp2") v.kind = VariantKind::kIgpmp2;
+    if (type == "hybrid") v.kind = VariantKind::kHybrid;
   }
   if (v.kind == VariantKind::kBitStar && base.robot.type != RobotType::kPoint) {
     fail(s.has("planner") ? type_path : path,
@@ -346,6 +348,10 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
   }
   if (written(bitstar_path) && v.kind != VariantKind::kBitStar) {
     fail(bitstar_path, "applies to bitstar variants only");
+  }
+  const std::string hybrid_path = childPath(planner_path, "hybrid");
+  if (written(hybrid_path) && v.kind != VariantKind::kHybrid) {
+    fail(hybrid_path, "applies to hybrid variants only");
   }
   const std::string risk_path = s.path("risk");
   if (v.kind == VariantKind::kOracle) {
@@ -381,6 +387,8 @@ std::string toString(VariantKind kind) {
       return "igpmp2";
     case VariantKind::kBitStar:
       return "bitstar";
+    case VariantKind::kHybrid:
+      return "hybrid";
     case VariantKind::kOracle:
       return "oracle";
   }

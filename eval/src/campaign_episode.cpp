@@ -206,7 +206,8 @@ const std::vector<std::string> kEpisodeColumns = {"episode",
 const std::vector<std::string> kStepColumns = {
     "episode",     "variant",     "step",          "t_s",         "num_samples",
     "replanned",   "triggered",   "plan_usable",   "status",      "rejected_by",
-    "true_hazard", "max_plan_risk", "executed_plan_risk", "planning_time_ms"};
+    "true_hazard", "max_plan_risk", "executed_plan_risk", "planning_time_ms",
+    "global_search", "global_search_ms"};
 
 std::string join(const std::vector<std::string>& fields) {
   std::string line;
@@ -220,7 +221,8 @@ std::string flag(bool value) { return value ? "1" : "0"; }
 
 const std::vector<std::string> kCampaignTimingColumns = {"plan_time_median_ms", "plan_time_p95_ms",
                                                          "plan_time_max_ms",    "first_plan_ms",
-                                                         "wall_time_s",         "planning_time_ms"};
+                                                         "wall_time_s",         "planning_time_ms",
+                                                         "global_search_ms"};
 
 std::string campaignEpisodeHeader() { return join(kEpisodeColumns); }
 std::string campaignStepHeader() { return join(kStepColumns); }
@@ -270,7 +272,7 @@ std::string toCsv(const CampaignStepRow& r) {
                std::to_string(r.num_samples), flag(r.replanned), flag(r.triggered),
                flag(r.plan_usable), r.status, r.rejected_by, formatExact(r.true_hazard),
                formatExact(r.max_plan_risk), formatExact(r.executed_plan_risk),
-               formatExact(r.planning_time_ms)});
+               formatExact(r.planning_time_ms), r.global_search, formatExact(r.global_search_ms)});
 }
 
 CampaignEpisodeRow parseEpisodeRow(const std::string& line) {
@@ -333,6 +335,8 @@ CampaignStepRow parseStepRow(const std::string& line) {
   r.max_plan_risk = f.number();
   r.executed_plan_risk = f.number();
   r.planning_time_ms = f.number();
+  r.global_search = f.text();
+  r.global_search_ms = f.number();
   return r;
 }
 
@@ -475,7 +479,9 @@ Scenario variantScenario(const CampaignConfig& config, const Scenario& episode_s
   Scenario s = episode_scenario;
   s.planner = v.planner;
   s.risk = v.risk;
-  s.planner.type = v.kind == VariantKind::kBitStar ? PlannerKind::kBitStar : PlannerKind::kIgpmp2;
+  s.planner.type = v.kind == VariantKind::kBitStar  ? PlannerKind::kBitStar
+                   : v.kind == VariantKind::kHybrid ? PlannerKind::kHybrid
+                                                    : PlannerKind::kIgpmp2;
   if (v.kind == VariantKind::kOracle) {
     s.risk.enabled = true;
     s.risk.cost.metric = RiskMetricKind::kExpectation;
@@ -546,6 +552,10 @@ CampaignRun runDrawnEpisode(const CampaignConfig& config, const EpisodeDraw& dra
       step.rejected_by = toString(r.rejected_by);
       step.executed_plan_risk = r.executed_plan_risk;
       step.planning_time_ms = 1e3 * r.update.planning_time_s;
+      if (r.update.global_search) {
+        step.global_search = r.update.global_search->trigger;
+        step.global_search_ms = 1e3 * r.update.global_search->time_s;
+      }
       if (step.replanned) plan_ms.push_back(step.planning_time_ms);
       if (r.step == 0) row.first_plan_ms = step.planning_time_ms;
       run.steps.push_back(step);

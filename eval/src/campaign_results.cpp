@@ -97,6 +97,10 @@ std::string variantSetting(const CampaignConfig& config, std::size_t v) {
       if (!s.risk.enabled) return "no risk factor";
       return risk + ", " +
              (c.gradient_form == RiskGradientForm::kExact ? "exact" : "conservative") + " gradient";
+    case VariantKind::kHybrid:
+      if (!s.risk.enabled) return "no risk factor (iGPMP2 alone)";
+      return risk + ", global search: " + std::to_string(s.planner.hybrid.candidates) +
+             " classes";
     case VariantKind::kBitStar:
       if (!s.risk.enabled) return "path length, no trigger";
       return "∫f ds, " + risk + ", trigger β′=" + shortNumber(s.planner.bitstar.trigger_beta) +

@@ -20,6 +20,7 @@ namespace {
 using namespace scenario_limits;
 
 constexpr int kMaxSupportStates = 100000;
+constexpr int kMaxHybridCandidates = 16;  // each is one iGPMP2 batch solve per search
 
 // The run budget (docs/scenarios.md, "Size limits"): what one replay may need, about 2 GB of
 // memory. Each limit is on the product that decides memory or time, estimated from the file
@@ -371,6 +372,20 @@ void Checker::checkPlanner() const {
   inRange(bitstar.trigger_beta, 0.0, scenario_.risk.cost.beta, true, b + "trigger_beta",
           "(0, risk.beta = " + formatNumber(scenario_.risk.cost.beta) + ")");
   atLeast(bitstar.samples_per_batch, 1, b + "samples_per_batch");
+
+  const HybridSettings& hybrid = scenario_.planner.hybrid;
+  const std::string h = "planner.hybrid.";
+  atLeast(hybrid.candidates, 1, h + "candidates");
+  require(hybrid.candidates <= kMaxHybridCandidates, h + "candidates",
+          "must be <= " + std::to_string(kMaxHybridCandidates) + ", got " +
+              std::to_string(hybrid.candidates));
+  positive(hybrid.resolution, h + "resolution");
+  gridSize(scenario_.world.bounds, hybrid.resolution, h + "resolution");
+  positive(hybrid.time_budget_s, h + "time_budget_s");
+  nonNegative(hybrid.margin, h + "margin");
+  atLeast(hybrid.period, 0, h + "period");
+  require(hybrid.switch_ratio > 0.0 && hybrid.switch_ratio <= 1.0, h + "switch_ratio",
+          "must be in (0, 1], got " + formatNumber(hybrid.switch_ratio));
 }
 
 void Checker::checkOutputsAndExpect() const {

@@ -360,12 +360,14 @@ void readRiskSection(YamlReader* reader, const YAML::Node& node, const std::stri
 std::string readPlannerSection(YamlReader* reader, const YAML::Node& node, const std::string& path,
                                ScenarioPlanner* out, const std::vector<std::string>& extra_types) {
   ScenarioPlanner& planner = *out;
-  const YamlSection section_planner = reader->section(node, path, {"type", "igpmp2", "bitstar"});
+  const YamlSection section_planner = reader->section(node, path, {"type", "igpmp2", "bitstar", "hybrid"});
   std::string type;
   if (section_planner.has("type")) {
     // The caller's extra types are accepted and leave planner.type alone (nullopt).
     std::vector<std::pair<std::string, std::optional<PlannerKind>>> kinds{
-        {"igpmp2", PlannerKind::kIgpmp2}, {"bitstar", PlannerKind::kBitStar}};
+        {"igpmp2", PlannerKind::kIgpmp2},
+        {"bitstar", PlannerKind::kBitStar},
+        {"hybrid", PlannerKind::kHybrid}};
     for (const std::string& extra : extra_types) kinds.emplace_back(extra, std::nullopt);
     const std::optional<PlannerKind> kind = reader->choice<std::optional<PlannerKind>>(
         section_planner.get("type"), section_planner.path("type"), kinds);
@@ -405,6 +407,18 @@ std::string readPlannerSection(YamlReader* reader, const YAML::Node& node, const
     bitstar.read("edge_resolution", &s.edge_resolution);
     bitstar.read("trigger_beta", &s.trigger_beta);
     bitstar.read("samples_per_batch", &s.samples_per_batch);
+  }
+  if (section_planner.has("hybrid")) {
+    HybridSettings& s = planner.hybrid;
+    const YamlSection hybrid = reader->section(
+        section_planner.get("hybrid"), section_planner.path("hybrid"),
+        {"candidates", "resolution", "time_budget_s", "margin", "period", "switch_ratio"});
+    hybrid.read("candidates", &s.candidates);
+    hybrid.read("resolution", &s.resolution);
+    hybrid.read("time_budget_s", &s.time_budget_s);
+    hybrid.read("margin", &s.margin);
+    hybrid.read("period", &s.period);
+    hybrid.read("switch_ratio", &s.switch_ratio);
   }
   return type;
 }

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "riskplan/optim/bitstar_planner.h"
+#include "riskplan/optim/hybrid_planner.h"
 #include "riskplan/optim/igpmp2_planner.h"
 #include "riskplan/sim/run_output.h"
 
@@ -23,10 +24,26 @@ std::unique_ptr<OnlinePlanner> makeIgpmp2(const Scenario& s, const ScenarioSetup
   settings.optimizer.use_risk = use_risk;
   settings.optimizer.user_terms = overrides.user_terms;
   settings.nominal_speed_mps = nominalSpeed(s);
-  settings.forbidden_risk = s.risk.cost.alpha;
   return std::make_unique<IncrementalGpmp2Planner>(
       setup.world, setup.robot, settings, use_risk ? setup.planning_risk : nullptr,
       toConfiguration(s.goal, setup.robot.type()));
+}
+
+std::unique_ptr<OnlinePlanner> makeHybrid(const Scenario& s, const ScenarioSetup& setup,
+                                          const ScenarioOverrides& overrides) {
+  HybridPlannerSettings settings;
+  settings.local.optimizer = optimizerSettings(s, setup.robot.configurationDim());
+  settings.local.optimizer.user_terms = overrides.user_terms;
+  settings.local.nominal_speed_mps = nominalSpeed(s);
+  const HybridSettings& h = s.planner.hybrid;
+  settings.search.max_candidates = h.candidates;
+  settings.search.resolution_m = h.resolution;
+  settings.search.time_budget_s = h.time_budget_s;
+  settings.margin_threshold = h.margin;
+  settings.period_steps = h.period;
+  settings.switch_ratio = h.switch_ratio;
+  return std::make_unique<HybridPlanner>(setup.world, setup.robot, settings, setup.planning_risk,
+                                         toConfiguration(s.goal, setup.robot.type()), setup.check);
 }
 
 std::unique_ptr<OnlinePlanner> makeBitStar(const Scenario& s, const ScenarioSetup& setup,
@@ -161,15 +178,11 @@ ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& o
   setup.start.q_dot = Eigen::VectorXd::Zero(setup.robot.configurationDim());
 
   const bool use_risk = riskEnabled(scenario, overrides);
-  if (!overrides.user_terms.empty() && scenario.planner.type != PlannerKind::kIgpmp2) {
+  if (!overrides.user_terms.empty() && !usesIgpmp2(scenario.planner.type)) {
     throw std::invalid_argument("ScenarioOverrides.user_terms: scenario '" + scenario.name +
                                 "' uses the bitstar planner, which has no Ceres problem; user "
                                 "cost terms need planner.type igpmp2");
   }
-  setup.planner = scenario.planner.type == PlannerKind::kIgpmp2
-                      ? makeIgpmp2(scenario, setup, use_risk, overrides)
-                      : makeBitStar(scenario, setup, use_risk);
-
   EpisodeSettings& e = setup.episode;
   e.goal = scenario.goal.position;
   e.goal_tolerance_m = scenario.goal_tolerance;
@@ -183,7 +196,7 @@ ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& o
   e.goal_heading_tolerance_rad = scenario.goal_heading_tolerance;
   e.mission_time_limit_s = scenario.mission_time_limit_s.value_or(3.0 * scenario.duration_s);
   e.supervisor.decision_period_s =
-      scenario.planner.type == PlannerKind::kIgpmp2
+      usesIgpmp2(scenario.planner.type)
           ? scenario.duration_s / scenario.planner.igpmp2.intervals
           : (scenario.sensor.spacing > 0.0 ? scenario.sensor.spacing : 0.1) / nominalSpeed(scenario);
   e.supervisor.retreat_speed_mps = 0.5 * nominalSpeed(scenario);
@@ -195,6 +208,19 @@ ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& o
   setup.check = std::make_shared<const PlanCheck>(setup.world, setup.robot,
                                                   planCheckSettings(scenario),
                                                   use_risk ? setup.risk : nullptr);
+  switch (scenario.planner.type) {
+    case PlannerKind::kIgpmp2:
+      setup.planner = makeIgpmp2(scenario, setup, use_risk, overrides);
+      break;
+    case PlannerKind::kBitStar:
+      setup.planner = makeBitStar(scenario, setup, use_risk);
+      break;
+    case PlannerKind::kHybrid:
+      // The global search is over the risk cost: without risk, hybrid is iGPMP2.
+      setup.planner = use_risk ? makeHybrid(scenario, setup, overrides)
+                               : makeIgpmp2(scenario, setup, false, overrides);
+      break;
+  }
   return setup;
 }
 
@@ -224,7 +250,7 @@ EpisodeResult replayScenario(const Scenario& scenario, const ReplayOptions& opti
   description.figures_to_follow = options.figures_to_follow;
   RunRecorder recorder(options.out_dir, description, *setup.world, setup.hazard);
 
-  const int planned_steps = scenario.planner.type == PlannerKind::kIgpmp2
+  const int planned_steps = usesIgpmp2(scenario.planner.type)
                                 ? scenario.planner.igpmp2.intervals
                                 : 0;
   EpisodeResult result = runEpisode(

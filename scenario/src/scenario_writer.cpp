@@ -121,7 +121,7 @@ std::string scenarioYaml(const Scenario& s, const std::string& header) {
   out << "  check: " << (r.check_whole_plan ? "whole_plan" : "execution") << "\n";
   const Igpmp2Settings& g = s.planner.igpmp2;
   const BitStarSettings& b = s.planner.bitstar;
-  out << "planner:\n  type: " << (s.planner.type == PlannerKind::kIgpmp2 ? "igpmp2" : "bitstar")
+  out << "planner:\n  type: " << toString(s.planner.type)
       << "\n  igpmp2:\n    intervals: " << g.intervals << "\n    qc: " << number(g.qc)
       << "\n    obstacle_sigma: " << number(g.obstacle_sigma)
       << "\n    obstacle_epsilon: " << number(g.obstacle_epsilon)
@@ -135,6 +135,11 @@ std::string scenarioYaml(const Scenario& s, const std::string& header) {
       << "\n    edge_resolution: " << number(b.edge_resolution)
       << "\n    trigger_beta: " << number(b.trigger_beta)
       << "\n    samples_per_batch: " << b.samples_per_batch << "\n";
+  const HybridSettings& h = s.planner.hybrid;
+  out << "  hybrid:\n    candidates: " << h.candidates
+      << "\n    resolution: " << number(h.resolution)
+      << "\n    time_budget_s: " << number(h.time_budget_s) << "\n    margin: " << number(h.margin)
+      << "\n    period: " << h.period << "\n    switch_ratio: " << number(h.switch_ratio) << "\n";
   out << "outputs:\n  snapshots: ";
   if (s.outputs.snapshot_steps.empty()) {
     out << s.outputs.snapshot_count;

@@ -63,9 +63,9 @@ struct HazardRule {
   std::optional<double> near_line_m;
 };
 
-enum class VariantKind { kIgpmp2, kBitStar, kOracle };
+enum class VariantKind { kIgpmp2, kBitStar, kHybrid, kOracle };
 
-// "igpmp2" | "bitstar" | "oracle".
+// "igpmp2" | "bitstar" | "hybrid" | "oracle".
 std::string toString(VariantKind kind);
 
 // One planner setting to compare: the base scenario's `planner:` and `risk:` with the

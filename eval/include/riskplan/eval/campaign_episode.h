@@ -110,6 +110,8 @@ struct CampaignStepRow {
   double max_plan_risk = 0.0;
   double executed_plan_risk = 0.0;  // max r_β over the execution span of the plan followed
   double planning_time_ms = 0.0;  // wall clock
+  std::string global_search;      // the hybrid planner's search trigger at this step, or empty
+  double global_search_ms = 0.0;  // its wall-clock time (part of planning_time_ms)
 };
 
 // Columns of episodes.csv / steps.csv whose values are wall-clock times.

@@ -26,6 +26,7 @@
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/gp/risk_cost.h"
 #include "riskplan/optim/bitstar_planner.h"
+#include "riskplan/optim/hybrid_planner.h"
 #include "riskplan/optim/trajectory_optimizer.h"
 #include "riskplan/scenario/input_error.h"
 
@@ -93,7 +94,18 @@ struct ScenarioRisk {
 
 constexpr double kAlphaPlanMarginFraction = 0.1;
 
-enum class PlannerKind { kIgpmp2, kBitStar };
+enum class PlannerKind { kIgpmp2, kBitStar, kHybrid };
+// "igpmp2", "bitstar", "hybrid": the names of `planner.type`.
+inline const char* toString(PlannerKind kind) {
+  switch (kind) {
+    case PlannerKind::kIgpmp2: return "igpmp2";
+    case PlannerKind::kBitStar: return "bitstar";
+    case PlannerKind::kHybrid: return "hybrid";
+  }
+  return "?";
+}
+// Whether the planner is iGPMP2 underneath (its Ceres problem, support states and decisions).
+inline bool usesIgpmp2(PlannerKind kind) { return kind != PlannerKind::kBitStar; }
 
 // `planner.igpmp2:` — the keys of the optimiser's OptimizerSettings (optim/trajectory_optimizer.h)
 // that a scenario may set, with its defaults: the library and a scenario file give the same
@@ -121,11 +133,23 @@ struct BitStarSettings {
   int samples_per_batch = static_cast<int>(BitStarPlannerSettings{}.samples_per_batch);
 };
 
+// `planner.hybrid:` — the global search and its events (HybridPlannerSettings,
+// optim/hybrid_planner.h), with its defaults; the per-step replans take planner.igpmp2.
+struct HybridSettings {
+  int candidates = HybridDefaults::kCandidates;        // homotopy classes per search
+  double resolution = HybridDefaults::kResolutionM;    // m, the search grid
+  double time_budget_s = HybridDefaults::kTimeBudgetS; // per search, a safety net
+  double margin = HybridDefaults::kMarginThreshold;    // search when α − max r_β < this; 0: off
+  int period = HybridDefaults::kPeriodSteps;           // search every k steps; 0: off
+  double switch_ratio = HybridDefaults::kSwitchRatio;  // J_candidate < ratio · J_local
+};
+
 // `planner:`
 struct ScenarioPlanner {
   PlannerKind type = PlannerKind::kIgpmp2;
   Igpmp2Settings igpmp2;
   BitStarSettings bitstar;
+  HybridSettings hybrid;
 };
 
 // `outputs:`
