@@ -7,8 +7,9 @@
 // - Local optimisation alone is a poor oracle: from the straight line, a risk term of
 //   exp(γ(g − α)) with g ≈ 100 ≫ α dwarfs the obstacle term and Levenberg–Marquardt wanders
 //   (measured on car_small: colliding 20 m paths). A grid search on the truth first finds the
-//   way around (A* on length·(1 + 1000·max(0, g − α′)/α′), α′ the oracle's threshold), and
-//   the optimiser starts from that path, where the risk term is already inactive.
+//   way around — the hybrid planner's global search, on length·(1 + 1000·max(0, g − α′)/α′),
+//   α′ the oracle's threshold, one path per homotopy class — and the optimiser starts from
+//   those paths, where the risk term is already inactive.
 
 #include <algorithm>
 #include <chrono>
@@ -16,8 +17,9 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
-#include <queue>
+#include <stdexcept>
 
+#include "riskplan/optim/global_search.h"
 #include "riskplan/optim/trajectory.h"
 #include "riskplan/optim/trajectory_optimizer.h"
 #include "riskplan/eval/campaign.h"
@@ -29,6 +31,10 @@ namespace {
 // Weight of hazard above α′ in the grid search, per unit of relative excess: 1 m driven at
 // 10 % above α′ costs as much as a 100 m detour, so the search exceeds α′ only when it must.
 constexpr double kExcessPenalty = 1000.0;
+// Homotopy classes the oracle optimises from, and the search's wall-clock safety net (the
+// search at 0.1 m over a 12 m × 10 m world takes a few ms; the budget never binds there).
+constexpr int kOracleCandidates = 3;
+constexpr double kOracleSearchBudgetS = 10.0;
 
 struct TruthSamples {
   GpHyperparameters hyperparameters;
@@ -74,144 +80,38 @@ TruthSamples truthSamples(const HazardField& hazard, const WorldBounds& bounds,
   return truth;
 }
 
-// Shortest path by the truth on an 8-connected grid of cell centres (A*, Euclidean heuristic:
-// admissible since every edge costs at least its length), string-pulled so that no shortcut
-// is less clear or more exposed than the grid path it replaces. Empty when the goal is
-// unreachable. Positions only.
-class GridSearch {
- public:
-  GridSearch(const World& world, const RobotModel& robot, const HazardField& hazard, double alpha,
-             double resolution_m, double margin_m)
-      : world_(world),
-        hazard_(hazard),
-        radius_(robot.boundingRadius()),
-        alpha_(alpha),
-        h_(resolution_m),
-        margin_(margin_m) {
-    const Eigen::Vector2d extent = world.bounds.max - world.bounds.min;
-    nx_ = std::max(1, static_cast<int>(std::ceil(extent.x() / h_)));
-    ny_ = std::max(1, static_cast<int>(std::ceil(extent.y() / h_)));
-  }
+// Clearance of the bounding disc at p: to obstacles and to the world's edges, m.
+double discClearance(const World& world, double radius, const Eigen::Vector2d& p) {
+  const WorldBounds& b = world.bounds;
+  const double edge =
+      std::min({p.x() - b.min.x(), b.max.x() - p.x(), p.y() - b.min.y(), b.max.y() - p.y()});
+  return std::min(world.sdf.distance(p), edge) - radius;
+}
 
-  // Clearance of the bounding disc at p: to obstacles and to the world's edges, m.
-  double clearance(const Eigen::Vector2d& p) const {
-    const WorldBounds& b = world_.bounds;
-    const double edge =
-        std::min({p.x() - b.min.x(), b.max.x() - p.x(), p.y() - b.min.y(), b.max.y() - p.y()});
-    return std::min(world_.sdf.distance(p), edge) - radius_;
-  }
-
-  std::vector<Eigen::Vector2d> path(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
-    // A start or goal closer than the margin must not make the whole search fail.
-    margin_ = std::min({margin_, clearance(start), clearance(goal)});
-    const int cells = nx_ * ny_;
-    std::vector<double> g(static_cast<std::size_t>(cells));
-    std::vector<char> free(static_cast<std::size_t>(cells));
-    for (int iy = 0; iy < ny_; ++iy) {
-      for (int ix = 0; ix < nx_; ++ix) {
-        const Eigen::Vector2d p = centre(ix, iy);
-        free[index(ix, iy)] = clearance(p) >= margin_;
-        g[index(ix, iy)] = hazard_.value(p);
-      }
-    }
-    const int s = cellOf(start), t = cellOf(goal);
-    free[s] = free[t] = 1;
-
-    std::vector<double> cost(static_cast<std::size_t>(cells), kInfinity);
-    std::vector<int> parent(static_cast<std::size_t>(cells), -1);
-    using Entry = std::pair<double, int>;  // (cost + heuristic, cell)
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-    cost[s] = 0.0;
-    open.push({heuristic(s, t), s});
-    while (!open.empty()) {
-      const auto [priority, c] = open.top();
-      open.pop();
-      if (c == t) break;
-      if (priority > cost[c] + heuristic(c, t) + 1e-12) continue;  // stale entry
-      const int cx = c % nx_, cy = c / nx_;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (!dx && !dy) continue;
-          const int x = cx + dx, y = cy + dy;
-          if (x < 0 || y < 0 || x >= nx_ || y >= ny_) continue;
-          const int n = index(x, y);
-          if (!free[n]) continue;
-          const double ds = h_ * std::sqrt(static_cast<double>(dx * dx + dy * dy));
-          const double step = ds * weight(0.5 * (g[c] + g[n]));
-          if (cost[c] + step < cost[n]) {
-            cost[n] = cost[c] + step;
-            parent[n] = c;
-            open.push({cost[n] + heuristic(n, t), n});
-          }
-        }
-      }
-    }
-    if (!std::isfinite(cost[t])) return {};
-    std::vector<Eigen::Vector2d> cells_path;
-    for (int c = t; c != -1; c = parent[c]) cells_path.push_back(centre(c % nx_, c / nx_));
-    std::reverse(cells_path.begin(), cells_path.end());
-    cells_path.front() = start;
-    cells_path.back() = goal;
-    return pull(cells_path);
-  }
-
- private:
-  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-  int index(int ix, int iy) const { return iy * nx_ + ix; }
-  Eigen::Vector2d centre(int ix, int iy) const {
-    return world_.bounds.min + h_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
-  }
-  int cellOf(const Eigen::Vector2d& p) const {
-    const Eigen::Vector2d r = (p - world_.bounds.min) / h_;
-    const int ix = std::clamp(static_cast<int>(std::floor(r.x())), 0, nx_ - 1);
-    const int iy = std::clamp(static_cast<int>(std::floor(r.y())), 0, ny_ - 1);
-    return index(ix, iy);
-  }
-  double heuristic(int a, int b) const {
-    return h_ * std::hypot(a % nx_ - b % nx_, a / nx_ - b / nx_);
-  }
-  double weight(double g) const {
-    return 1.0 + kExcessPenalty * std::max(0.0, g - alpha_) / std::max(alpha_, 1e-9);
-  }
-
-  // Greedy string pulling: from each kept point, jump to the farthest later point whose
-  // straight segment stays clear and no more exposed than max(α′, the grid path's max there).
-  std::vector<Eigen::Vector2d> pull(const std::vector<Eigen::Vector2d>& path) const {
-    std::vector<Eigen::Vector2d> kept{path.front()};
-    std::size_t anchor = 0;
-    while (anchor + 1 < path.size()) {
-      std::size_t best = anchor + 1;
-      double path_max = std::max(hazard_.value(path[anchor]), hazard_.value(path[anchor + 1]));
-      for (std::size_t j = anchor + 2; j < path.size(); ++j) {
-        path_max = std::max(path_max, hazard_.value(path[j]));
-        if (segmentClear(path[anchor], path[j], std::max(alpha_, path_max))) best = j;
-      }
-      kept.push_back(path[best]);
-      anchor = best;
-    }
-    return kept;
-  }
-
-  bool segmentClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double max_g) const {
-    const double length = (b - a).norm();
-    const int samples = std::max(1, static_cast<int>(std::ceil(length / (0.5 * h_))));
-    for (int k = 1; k < samples; ++k) {
-      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / samples);
-      if (clearance(p) < margin_ || hazard_.value(p) > max_g + 1e-9) return false;
-    }
-    return true;
-  }
-
-  const World& world_;
-  const HazardField& hazard_;
-  double radius_;
-  double alpha_;
-  double h_;
-  double margin_;
-  int nx_ = 0;
-  int ny_ = 0;
-};
+// The oracle's routes: the hybrid planner's global search (optim/global_search.h) on the truth,
+// minimising ∫ (1 + 1000·max(0, g − α′)/α′) ds among cells whose bounding disc keeps
+// margin_m of clearance (less where the start or goal itself is closer), the best path in
+// each of up to max_candidates homotopy classes.
+GlobalSearchResult truthRoutes(const World& world, const RobotModel& robot,
+                               const HazardField& hazard, double alpha, double resolution_m,
+                               double margin_m, const Eigen::Vector2d& start,
+                               const Eigen::Vector2d& goal) {
+  const double radius = robot.boundingRadius();
+  const double margin = std::max(0.0, std::min({margin_m, discClearance(world, radius, start),
+                                                discClearance(world, radius, goal)}));
+  GlobalSearchSettings search;
+  search.resolution_m = resolution_m;
+  search.clearance_m = radius + margin;
+  search.max_candidates = kOracleCandidates;
+  search.time_budget_s = kOracleSearchBudgetS;
+  const double threshold = std::max(alpha, 1e-9);
+  return globalSearch(
+      world,
+      [&hazard, alpha, threshold](const Eigen::Vector2d& p) {
+        return 1.0 + kExcessPenalty * std::max(0.0, hazard.value(p) - alpha) / threshold;
+      },
+      start, goal, search);
+}
 
 // The oracle's one plan (see runOracleEpisode), then no replanning: after every move the same
 // plan is handed back, and moves end at the plan's support times as iGPMP2's do.
@@ -239,21 +139,19 @@ class OraclePlanner : public OnlinePlanner {
     x0 << state.q, state.q_dot;
 
     std::vector<Trajectory> initial;
-    // 1. The grid search's path on the truth.
-    GridSearch search(*world_, robot_, hazard_, truth_->parameters().alpha, grid_resolution_m_,
-                      settings.obstacle_epsilon_m);
-    const std::vector<Eigen::Vector2d> path = search.path(state.q.head<2>(), goal_q_.head<2>());
-    if (path.size() >= 2) {
-      std::vector<Eigen::VectorXd> waypoints;
-      for (const Eigen::Vector2d& p : path) {
-        Eigen::VectorXd q = state.q;
-        q.head<2>() = p;
-        waypoints.push_back(q);
+    // 1. The global search's paths on the truth, one per homotopy class, at the scenario's
+    // pace (its duration over each path).
+    const GlobalSearchResult routes =
+        truthRoutes(*world_, robot_, hazard_, truth_->parameters().alpha, grid_resolution_m_,
+                    settings.obstacle_epsilon_m, state.q.head<2>(), goal_q_.head<2>());
+    for (const GlobalPath& path : routes.paths) {
+      if (!(path.length_m > 0.0)) continue;
+      try {
+        initial.push_back(initialTrajectoryFromPath(path, state.q, goal_q_, settings.num_intervals,
+                                                    path.length_m / settings.total_time_s));
+      } catch (const std::invalid_argument&) {
+        // A path whose ends do not match (snapped off the grid): the straight line remains.
       }
-      waypoints.front() = state.q;
-      waypoints.back() = goal_q_;
-      initial.push_back(
-          polylineTrajectory(waypoints, settings.num_intervals, settings.total_time_s));
     }
     // 2. The straight line, as iGPMP2 starts (obstacles first, see below).
     initial.push_back(straightLineTrajectory(state.q, goal_q_, settings.num_intervals,

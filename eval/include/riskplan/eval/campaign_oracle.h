@@ -32,11 +32,12 @@ std::shared_ptr<GaussianProcess> truthGp(const HazardField& hazard, const WorldB
 // replanning. It is the iGPMP2 batch optimisation (the scenario's planner.igpmp2 settings)
 // whose risk cost is the expectation on truthGp (r = μ ≈ g: the truth has no uncertainty to
 // hedge) with threshold α′ = α·(1 − alpha_margin) and the scenario's γ and σ_risk, started
-// from two initial paths: the A* path on a grid_resolution_m grid minimising
-// length·(1 + 1000·max(0, g − α′)/α′) among cells whose bounding disc keeps obstacle_epsilon
-// of clearance (string-pulled), and the straight line (optimised without risk first, as the
-// risk term alone can drag it through an obstacle). Of the two plans it keeps the
-// collision-free one that keeps the true g ≤ α and is shorter (else the less exposed). The
+// from several initial paths: the global search's best path (globalSearch, the hybrid
+// planner's) in each of up to 3 homotopy classes on a grid_resolution_m grid minimising
+// ∫ (1 + 1000·max(0, g − α′)/α′) ds among cells whose bounding disc keeps obstacle_epsilon of
+// clearance, and the straight line (optimised without risk first, as the risk term alone can
+// drag it through an obstacle). Of the plans it keeps the collision-free one that keeps the
+// true g ≤ α and is shorter (else the less exposed). The
 // episode runs through the same loop and metrics (against α) as every planner.
 EpisodeResult runOracleEpisode(const Scenario& scenario, const OracleSettings& settings);
 
