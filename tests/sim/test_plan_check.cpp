@@ -343,5 +343,50 @@ TEST(Supervisor, CarReachesItsGoalAfterALongDetour) {
   EXPECT_GT(r.metrics.time_to_goal_s, s.duration_s);
 }
 
+// The hybrid planner under the same supervisor: on the junction map whose short route crosses
+// a source and on the shipped source_on_line, judged on the truth (dense collision check, max g
+// along the executed path) and by the belief of each step; its searches are on record.
+TEST(Supervisor, HybridPlannerStaysUnderAlphaAndRecordsItsSearches) {
+  Scenario junction = loadScenario(std::string(RISKPLAN_SOURCE_DIR) +
+                                   "/tests/data/hybrid/junction_loop.yaml");
+  Scenario line = loadShipped("source_on_line");
+  line.planner.type = PlannerKind::kHybrid;
+  for (const Scenario* s : {&junction, &line}) {
+    const EpisodeResult r = runScenario(*s);
+    EXPECT_TRUE(r.metrics.collision_free) << s->name;
+    EXPECT_LE(r.metrics.max_true_hazard, s->risk.cost.alpha) << s->name;
+    expectExecutedUnderAlphaByTheBeliefOfItsStep(*s, r, s->name);
+    ASSERT_TRUE(r.steps.front().update.global_search.has_value()) << s->name;
+    EXPECT_EQ(r.steps.front().update.global_search->trigger, "start");
+    int searches = 0;
+    for (const StepRecord& step : r.steps) {
+      if (!step.update.global_search) continue;
+      ++searches;
+      const GlobalSearchRecord& g = *step.update.global_search;
+      EXPECT_TRUE(g.trigger == "start" || g.trigger == "rejected" || g.trigger == "crossing")
+          << g.trigger;
+      EXPECT_LE(g.passed, g.candidates);
+      EXPECT_LE(g.winner, g.candidates);
+    }
+    EXPECT_EQ(searches, r.metrics.global_searches);
+  }
+}
+
+// Same scenario and seed, same run: every executed state and every metric.
+TEST(Supervisor, HybridRunsAreDeterministic) {
+  const Scenario s = loadScenario(std::string(RISKPLAN_SOURCE_DIR) +
+                                  "/tests/data/hybrid/junction_loop.yaml");
+  const EpisodeResult a = runScenario(s);
+  const EpisodeResult b = runScenario(s);
+  ASSERT_EQ(a.executed.size(), b.executed.size());
+  for (std::size_t i = 0; i < a.executed.size(); ++i) {
+    ASSERT_EQ(a.executed[i].q, b.executed[i].q) << i;
+  }
+  EXPECT_EQ(a.metrics.max_true_hazard, b.metrics.max_true_hazard);
+  EXPECT_EQ(a.metrics.path_length_m, b.metrics.path_length_m);
+  EXPECT_EQ(a.metrics.verdict, b.metrics.verdict);
+  EXPECT_EQ(a.metrics.global_searches, b.metrics.global_searches);
+}
+
 }  // namespace
 }  // namespace riskplan
