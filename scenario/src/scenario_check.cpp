@@ -90,6 +90,10 @@ class Checker {
     require(value >= lo, path,
             "must be >= " + std::to_string(lo) + ", got " + std::to_string(value));
   }
+  void atMost(int value, int hi, const std::string& path) const {
+    require(value <= hi, path,
+            "must be <= " + std::to_string(hi) + ", got " + std::to_string(value));
+  }
   void gridSize(const WorldBounds& bounds, double resolution, const std::string& path) const {
     const Eigen::Vector2d extent = bounds.max - bounds.min;
     const double nx = cellsToCover(extent.x(), resolution);
@@ -196,10 +200,8 @@ void Checker::checkBudget() const {
     const std::string g = "planner.igpmp2.";
     over(e.stored_plan_samples, kMaxStoredPlanSamples, g + "intervals",
          "stored plan samples (N(N + 1)/2 · 21)");
-    require(s.planner.igpmp2.interpolation_points <= kMaxInterpolationPoints,
-            g + "interpolation_points",
-            "must be <= " + std::to_string(kMaxInterpolationPoints) + ", got " +
-                std::to_string(s.planner.igpmp2.interpolation_points));
+    atMost(s.planner.igpmp2.interpolation_points, kMaxInterpolationPoints,
+           g + "interpolation_points");
     over(e.residual_blocks, kMaxResidualBlocks, g + "interpolation_points",
          "residual blocks per window (N · (2 · interpolation_points + 3))");
     over(e.sphere_checks, kMaxSphereChecks, "robot.spheres",
@@ -209,9 +211,7 @@ void Checker::checkBudget() const {
           "at most " + std::to_string(kMaxSpheres) + " spheres, got " +
               std::to_string(s.robot.spheres.size()));
   const std::string b = "planner.bitstar.";
-  require(s.planner.bitstar.samples_per_batch <= kMaxSamplesPerBatch, b + "samples_per_batch",
-          "must be <= " + std::to_string(kMaxSamplesPerBatch) + ", got " +
-              std::to_string(s.planner.bitstar.samples_per_batch));
+  atMost(s.planner.bitstar.samples_per_batch, kMaxSamplesPerBatch, b + "samples_per_batch");
   if (bitstar) {
     over(e.edge_samples, kMaxEdgeSamples, b + "edge_resolution",
          "risk samples along a world-diagonal edge");
@@ -343,9 +343,7 @@ void Checker::checkPlanner() const {
   const Igpmp2Settings& igpmp2 = scenario_.planner.igpmp2;
   const std::string g = "planner.igpmp2.";
   atLeast(igpmp2.intervals, 1, g + "intervals");
-  require(igpmp2.intervals <= kMaxSupportStates, g + "intervals",
-          "must be <= " + std::to_string(kMaxSupportStates) + ", got " +
-              std::to_string(igpmp2.intervals));
+  atMost(igpmp2.intervals, kMaxSupportStates, g + "intervals");
   positive(igpmp2.qc, g + "qc");
   positive(igpmp2.obstacle_sigma, g + "obstacle_sigma");
   nonNegative(igpmp2.obstacle_epsilon, g + "obstacle_epsilon");
@@ -376,9 +374,7 @@ void Checker::checkPlanner() const {
   const HybridSettings& hybrid = scenario_.planner.hybrid;
   const std::string h = "planner.hybrid.";
   atLeast(hybrid.candidates, 1, h + "candidates");
-  require(hybrid.candidates <= kMaxHybridCandidates, h + "candidates",
-          "must be <= " + std::to_string(kMaxHybridCandidates) + ", got " +
-              std::to_string(hybrid.candidates));
+  atMost(hybrid.candidates, kMaxHybridCandidates, h + "candidates");
   positive(hybrid.resolution, h + "resolution");
   gridSize(scenario_.world.bounds, hybrid.resolution, h + "resolution");
   positive(hybrid.time_budget_s, h + "time_budget_s");
