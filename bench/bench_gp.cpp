@@ -123,6 +123,50 @@ void BM_RiskCostConservative(benchmark::State& state) {
   riskCostBenchmark(state, RiskGradientForm::kConservative);
 }
 
+// The skip rule (docs/math.md#risk-skip) on a belief like the shipped scenarios': s_f² = 196,
+// so the prior risk of unexplored space (CVaR_0.05: 28.9) is under α = 30, readings of one
+// source of gain 60 at the centre of the field. evaluate() against evaluateCost() (f and ∇f
+// only) at the same 256 uniform query points; counter: the fraction of them the rule skips.
+std::shared_ptr<GaussianProcess> makeShippedLikeGp(int n) {
+  static std::map<int, std::shared_ptr<GaussianProcess>> cache;
+  auto& gp = cache[n];
+  if (gp != nullptr) return gp;
+  std::mt19937_64 rng(1234);
+  std::uniform_real_distribution<double> uniform(0.0, kSide);
+  std::normal_distribution<double> noise(0.0, 0.7);
+  gp = std::make_shared<GaussianProcess>(GpHyperparameters{196.0, 1.0, 0.5});
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p(uniform(rng), uniform(rng));
+    gp->addSample(p, 60.0 * std::exp(-(p - Eigen::Vector2d(5.0, 5.0)).squaredNorm() / 2.0) +
+                         noise(rng));
+  }
+  return gp;
+}
+
+void skipRuleBenchmark(benchmark::State& state, bool cost_only) {
+  const int n = static_cast<int>(state.range(0));
+  const auto gp = makeShippedLikeGp(n);
+  const RiskCost cost(gp, RiskCostParameters{});
+  const std::vector<Eigen::Vector2d> points = queryPoints();
+  std::size_t next = 0;
+  for (auto _ : state) {
+    const Eigen::Vector2d& p = points[next++ % points.size()];
+    const RiskCostValue value = cost_only ? cost.evaluateCost(p, true) : cost.evaluate(p, true);
+    benchmark::DoNotOptimize(value);
+  }
+  int skipped = 0;
+  for (const Eigen::Vector2d& p : points) {
+    skipped += gp->predictMean(p) + cost.metric().coefficient() * 14.0 <= cost.parameters().alpha;
+  }
+  state.counters["skipped"] = static_cast<double>(skipped) / static_cast<double>(points.size());
+  state.SetLabel("n=" + std::to_string(n));
+}
+
+void BM_RiskCostEvaluatePriorUnderAlpha(benchmark::State& state) { skipRuleBenchmark(state, false); }
+void BM_RiskCostEvaluateCostPriorUnderAlpha(benchmark::State& state) {
+  skipRuleBenchmark(state, true);
+}
+
 #define RISKPLAN_GP_SIZES(bench)      \
   BENCHMARK(bench)                    \
       ->Arg(100)                      \
@@ -137,6 +181,8 @@ RISKPLAN_GP_SIZES(BM_GpPredict);
 RISKPLAN_GP_SIZES(BM_GpPredictNoGradient);
 RISKPLAN_GP_SIZES(BM_RiskCostExact);
 RISKPLAN_GP_SIZES(BM_RiskCostConservative);
+RISKPLAN_GP_SIZES(BM_RiskCostEvaluatePriorUnderAlpha);
+RISKPLAN_GP_SIZES(BM_RiskCostEvaluateCostPriorUnderAlpha);
 
 }  // namespace
 }  // namespace riskplan

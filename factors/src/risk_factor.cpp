@@ -10,8 +10,9 @@ namespace riskplan {
 
 double riskResidual(const RiskCost& risk_cost, double inv_sigma_risk, const double* q,
                     double* d_residual_d_p) {
+  // f and ∇f only: the variance is skipped where the prior bound keeps f at 1 (math.md#risk-skip).
   const RiskCostValue value =
-      risk_cost.evaluate(Eigen::Vector2d(q[0], q[1]), d_residual_d_p != nullptr);
+      risk_cost.evaluateCost(Eigen::Vector2d(q[0], q[1]), d_residual_d_p != nullptr);
   if (d_residual_d_p != nullptr) {
     d_residual_d_p[0] = inv_sigma_risk * value.gradient.x();
     d_residual_d_p[1] = inv_sigma_risk * value.gradient.y();

@@ -360,6 +360,20 @@ GpPrediction GaussianProcess::predict(const Eigen::Vector2d& x, bool with_gradie
   return posterior(x, with_gradient, nullptr);
 }
 
+double GaussianProcess::predictMean(const Eigen::Vector2d& x) const {
+  // The same k(x) and the same dot product as posterior(), so the same bits.
+  const Eigen::Index n = size();
+  if (n == 0) return 0.0;
+  const GpHyperparameters& h = hyperparameters_;
+  const double inv_l2 = 1.0 / (h.length_scale * h.length_scale);
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector2d offset = x - positions_[i];
+    v(i) = h.signal_variance * std::exp(-0.5 * inv_l2 * offset.squaredNorm());
+  }
+  return v.dot(weights_);
+}
+
 GpPrediction GaussianProcess::predictWithGradientCovariance(
     const Eigen::Vector2d& x, Eigen::Matrix2d* gradient_covariance) const {
   return posterior(x, true, gradient_covariance);

@@ -74,6 +74,19 @@ RiskCostValue RiskCost::evaluate(const Eigen::Vector2d& x, bool with_gradient) c
   return out;
 }
 
+RiskCostValue RiskCost::evaluateCost(const Eigen::Vector2d& x, bool with_gradient) const {
+  const double mean = gp_->predictMean(x);
+  const double prior_sd = std::sqrt(gp_->hyperparameters().signal_variance);
+  const double bound = mean + std::max(metric_.coefficient(), 0.0) * prior_sd;
+  if (bound <= parameters_.alpha) {
+    RiskCostValue out;  // cost 1, gradient 0: what evaluate() returns wherever r_β ≤ α
+    out.risk = bound;
+    out.phi = parameters_.alpha - bound;
+    return out;
+  }
+  return evaluate(x, with_gradient);
+}
+
 double RiskCost::risk(const Eigen::Vector2d& x) const {
   const GpPrediction prediction = gp_->predict(x, false);
   return metric_.value(prediction.mean, prediction.stddev);

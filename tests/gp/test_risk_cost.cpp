@@ -233,5 +233,45 @@ TEST(RiskCost, RejectsInvalidParameters) {
   EXPECT_NO_THROW(RiskCost(gp, good));
 }
 
+// The skip rule (docs/math.md#risk-skip): f and ∇f bit-identical to evaluate() at every point,
+// for every metric and gradient form, on a GP whose prior risk is under α (as the shipped
+// scenarios'), with points on both sides of the rule so both branches are exercised.
+TEST(RiskCost, EvaluateCostIsBitIdenticalToEvaluateAndSkipsWhereTheBoundAllows) {
+  HazardSource source;
+  source.centre = Eigen::Vector2d(0.0, -1.5);
+  HazardSensor sensor(HazardField({source}), 0.5, 3);
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{196.0, 1.0, 0.5});
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      const Eigen::Vector2d p(-2.0 + 0.8 * i, -2.0 + 0.8 * j);
+      gp->addSample(p, sensor.measure(p));
+    }
+  }
+  for (RiskMetricKind kind : {RiskMetricKind::kExpectation, RiskMetricKind::kValueAtRisk,
+                              RiskMetricKind::kConditionalValueAtRisk}) {
+    for (RiskGradientForm form : {RiskGradientForm::kExact, RiskGradientForm::kConservative}) {
+      const RiskCost cost(gp, makeParameters(kind, form));
+      int skipped = 0, evaluated = 0;
+      for (double x = -5.0; x <= 5.0; x += 0.25) {
+        for (double y = -5.0; y <= 5.0; y += 0.25) {
+          const Eigen::Vector2d p(x, y);
+          const RiskCostValue full = cost.evaluate(p, true);
+          const RiskCostValue fast = cost.evaluateCost(p, true);
+          ASSERT_EQ(fast.cost, full.cost) << p.transpose();
+          ASSERT_EQ(fast.gradient.x(), full.gradient.x()) << p.transpose();
+          ASSERT_EQ(fast.gradient.y(), full.gradient.y()) << p.transpose();
+          const double bound = gp->predictMean(p) +
+                               std::max(cost.metric().coefficient(), 0.0) * 14.0;
+          ASSERT_EQ(gp->predictMean(p), gp->predict(p, false).mean);
+          (bound <= cost.parameters().alpha ? skipped : evaluated) += 1;
+          ASSERT_GE(fast.risk, full.risk - 1e-12);  // the bound, or the risk itself
+        }
+      }
+      EXPECT_GT(skipped, 0) << toString(kind);
+      EXPECT_GT(evaluated, 0) << toString(kind);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace riskplan

@@ -69,6 +69,9 @@ class GaussianProcess {
   // Posterior at x; gradients only when with_gradient (saves the J(x) products).
   GpPrediction predict(const Eigen::Vector2d& x, bool with_gradient = true) const;
 
+  // μ(x) alone, O(n) (no triangular solve): bit-identical to predict(x).mean.
+  double predictMean(const Eigen::Vector2d& x) const;
+
   // predict(x, true) and gradientCovariance(x) in one pass: three vector triangular solves
   // (L⁻¹k, L⁻¹J) instead of the five the two separate calls take.
   GpPrediction predictWithGradientCovariance(const Eigen::Vector2d& x,

@@ -41,6 +41,12 @@ class RiskCost {
   RiskCostValue evaluate(const Eigen::Vector2d& x, bool with_gradient = true) const;
   double risk(const Eigen::Vector2d& x) const;  // r_β(ĝ(x)) only
 
+  // f and ∇f exactly as evaluate() gives them, skipping the posterior variance where it cannot
+  // matter (docs/math.md#risk-skip): σ ≤ s_f, so r_β ≤ r̄ = μ + max(c_β, 0)·s_f, and where
+  // r̄ ≤ α the cost is 1 and the gradient 0 from the O(n) mean alone. There the returned risk
+  // and φ are the bound's, r̄ and α − r̄; elsewhere every field is evaluate()'s.
+  RiskCostValue evaluateCost(const Eigen::Vector2d& x, bool with_gradient = true) const;
+
   const RiskCostParameters& parameters() const { return parameters_; }
   const RiskMetric& metric() const { return metric_; }
   const GaussianProcess& gp() const { return *gp_; }
