@@ -73,11 +73,8 @@ struct Problem {
 
 const RobotState kAtRest{0.0, Eigen::Vector2d(1.0, 5.0), Eigen::Vector2d::Zero()};
 
-void BM_HybridSearchEvent(benchmark::State& state) {
-  const Problem problem(static_cast<int>(state.range(0)));
-  HybridPlanner planner(problem.world, problem.robot,
-                        problem.settings(static_cast<int>(state.range(1))), problem.planning_risk,
-                        Eigen::Vector2d(9.0, 5.0), problem.check);
+// Times planner.repair from rest at the start (the same state every iteration).
+PlanUpdate timeRepairs(benchmark::State& state, const Problem& problem, OnlinePlanner& planner) {
   planner.start(kAtRest);
   const PlanAcceptor accept = [&](const std::vector<ReferenceSample>& plan) {
     return problem.check->check(plan, kAtRest.t, kAtRest.t + 0.24).accepted;
@@ -87,6 +84,15 @@ void BM_HybridSearchEvent(benchmark::State& state) {
     update = planner.repair(kAtRest, accept);
     benchmark::DoNotOptimize(update.plan.data());
   }
+  return update;
+}
+
+void BM_HybridSearchEvent(benchmark::State& state) {
+  const Problem problem(static_cast<int>(state.range(0)));
+  HybridPlanner planner(problem.world, problem.robot,
+                        problem.settings(static_cast<int>(state.range(1))), problem.planning_risk,
+                        Eigen::Vector2d(9.0, 5.0), problem.check);
+  const PlanUpdate update = timeRepairs(state, problem, planner);
   if (!update.global_search) {
     state.SkipWithError("no global search ran");
     return;
@@ -99,16 +105,7 @@ void BM_Igpmp2RepairSameState(benchmark::State& state) {
   const Problem problem(static_cast<int>(state.range(0)));
   IncrementalGpmp2Planner planner(problem.world, problem.robot, problem.settings(1).local,
                                   problem.planning_risk, Eigen::Vector2d(9.0, 5.0));
-  planner.start(kAtRest);
-  const PlanAcceptor accept = [&](const std::vector<ReferenceSample>& plan) {
-    return problem.check->check(plan, kAtRest.t, kAtRest.t + 0.24).accepted;
-  };
-  PlanUpdate update;
-  for (auto _ : state) {
-    update = planner.repair(kAtRest, accept);
-    benchmark::DoNotOptimize(update.plan.data());
-  }
-  state.counters["usable"] = update.plan_usable ? 1.0 : 0.0;
+  state.counters["usable"] = timeRepairs(state, problem, planner).plan_usable ? 1.0 : 0.0;
 }
 
 BENCHMARK(BM_HybridSearchEvent)
