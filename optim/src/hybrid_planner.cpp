@@ -9,14 +9,11 @@
 #include <unordered_map>
 
 #include "riskplan/core/format.h"
+#include "stopwatch.h"
 
 namespace riskplan {
 
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // A grid search asks for f and r_β at the same cell centres more than once (the blocked test,
 // the lazy cost, the smoothing's interpolation): one posterior evaluation per point.
@@ -221,8 +218,8 @@ PlanUpdate HybridPlanner::adoptCandidate(const RobotState& state, int c, GlobalS
 }
 
 PlanUpdate HybridPlanner::chooseAgainstLocal(const RobotState& state, PlanUpdate local,
-                                             const std::string& trigger) {
-  const bool local_passes = local.plan_usable && passesCheck(local.plan, state.t);
+                                             const std::string& trigger, bool local_passes,
+                                             double local_cost) {
   // The local plan is the planner's plan now; the search must not disturb it if it is kept.
   const Trajectory local_plan = plan_;
   const OptimizationResult local_result = last_result_;
@@ -233,8 +230,6 @@ PlanUpdate HybridPlanner::chooseAgainstLocal(const RobotState& state, PlanUpdate
         return passesCheck(plan, state.t);
       });
   const int best = bestCandidate(planSignature(state));
-  const double local_cost =
-      local_passes ? lineCost(local.plan, state.t) : std::numeric_limits<double>::infinity();
   if (best >= 0) {
     const double best_cost = candidates_[static_cast<std::size_t>(best)].cost;
     if (!local_passes || best_cost < hybrid_.switch_ratio * local_cost) {
@@ -274,7 +269,12 @@ void HybridPlanner::rememberRisk(const std::vector<ReferenceSample>& plan, doubl
 
 PlanUpdate HybridPlanner::start(const RobotState& state) {
   steps_ = 0;
-  PlanUpdate chosen = chooseAgainstLocal(state, IncrementalGpmp2Planner::start(state), "start");
+  PlanUpdate local = IncrementalGpmp2Planner::start(state);
+  const bool local_passes = local.plan_usable && passesCheck(local.plan, state.t);
+  const double local_cost =
+      local_passes ? lineCost(local.plan, state.t) : std::numeric_limits<double>::infinity();
+  PlanUpdate chosen =
+      chooseAgainstLocal(state, std::move(local), "start", local_passes, local_cost);
   if (!chosen.plan.empty()) rememberRisk(chosen.plan, state.t);
   return chosen;
 }
@@ -300,7 +300,8 @@ PlanUpdate HybridPlanner::update(const RobotState& state) {
   last_margin_ = margin;
   last_crossed_ = crossed;
   if (trigger.empty()) return local;
-  PlanUpdate chosen = chooseAgainstLocal(state, std::move(local), trigger);
+  // The local plan passed the check above, and its J is the scan's.
+  PlanUpdate chosen = chooseAgainstLocal(state, std::move(local), trigger, true, scan.cost);
   rememberRisk(chosen.plan, state.t);
   return chosen;
 }

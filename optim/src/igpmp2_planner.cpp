@@ -1,5 +1,6 @@
 #include "riskplan/optim/igpmp2_planner.h"
 #include "riskplan/core/format.h"
+#include "stopwatch.h"
 
 #include <chrono>
 #include <cmath>
@@ -10,10 +11,6 @@ namespace riskplan {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 }  // namespace
 

@@ -116,8 +116,9 @@ class HybridPlanner : public IncrementalGpmp2Planner {
   PlanUpdate adoptCandidate(const RobotState& state, int c, GlobalSearchRecord record,
                             const std::string& note);
   // At a start or event: keep `local` or switch to the best candidate (see the header).
+  // local_passes and local_cost (J, +∞ when it does not pass) are the caller's verdict on it.
   PlanUpdate chooseAgainstLocal(const RobotState& state, PlanUpdate local,
-                                const std::string& trigger);
+                                const std::string& trigger, bool local_passes, double local_cost);
   bool passesCheck(const std::vector<ReferenceSample>& plan, double t_now) const;
 
   HybridPlannerSettings hybrid_;
