@@ -31,8 +31,8 @@ namespace {
 // Weight of hazard above α′ in the grid search, per unit of relative excess: 1 m driven at
 // 10 % above α′ costs as much as a 100 m detour, so the search exceeds α′ only when it must.
 constexpr double kExcessPenalty = 1000.0;
-// Homotopy classes the oracle optimises from, and the search's wall-clock safety net (the
-// search at 0.1 m over a 12 m × 10 m world takes a few ms; the budget never binds there).
+// Homotopy classes the oracle optimises from, and the search's wall-clock safety net
+// (bench_global_search: 2.7 ms for 1 class, 4.6 ms for 4, at 0.1 m on a 10 m × 10 m world).
 constexpr int kOracleCandidates = 3;
 constexpr double kOracleSearchBudgetS = 10.0;
 

@@ -17,24 +17,28 @@ bool riskEnabled(const Scenario& scenario, const ScenarioOverrides& overrides) {
   return overrides.risk_enabled.value_or(scenario.risk.enabled);
 }
 
-std::unique_ptr<OnlinePlanner> makeIgpmp2(const Scenario& s, const ScenarioSetup& setup,
+// The iGPMP2 replanning step's settings, shared by the igpmp2 and hybrid planners.
+IncrementalPlannerSettings igpmp2Settings(const Scenario& s, const ScenarioSetup& setup,
                                           bool use_risk, const ScenarioOverrides& overrides) {
   IncrementalPlannerSettings settings;
   settings.optimizer = optimizerSettings(s, setup.robot.configurationDim());
   settings.optimizer.use_risk = use_risk;
   settings.optimizer.user_terms = overrides.user_terms;
   settings.nominal_speed_mps = nominalSpeed(s);
+  return settings;
+}
+
+std::unique_ptr<OnlinePlanner> makeIgpmp2(const Scenario& s, const ScenarioSetup& setup,
+                                          bool use_risk, const ScenarioOverrides& overrides) {
   return std::make_unique<IncrementalGpmp2Planner>(
-      setup.world, setup.robot, settings, use_risk ? setup.planning_risk : nullptr,
-      toConfiguration(s.goal, setup.robot.type()));
+      setup.world, setup.robot, igpmp2Settings(s, setup, use_risk, overrides),
+      use_risk ? setup.planning_risk : nullptr, toConfiguration(s.goal, setup.robot.type()));
 }
 
 std::unique_ptr<OnlinePlanner> makeHybrid(const Scenario& s, const ScenarioSetup& setup,
                                           const ScenarioOverrides& overrides) {
   HybridPlannerSettings settings;
-  settings.local.optimizer = optimizerSettings(s, setup.robot.configurationDim());
-  settings.local.optimizer.user_terms = overrides.user_terms;
-  settings.local.nominal_speed_mps = nominalSpeed(s);
+  settings.local = igpmp2Settings(s, setup, true, overrides);
   const HybridSettings& h = s.planner.hybrid;
   settings.search.max_candidates = h.candidates;
   settings.search.resolution_m = h.resolution;
