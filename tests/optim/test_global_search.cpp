@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "factor_test_utils.h"
+#include "winding.h"
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/core/occupancy_grid.h"
 #include "riskplan/scenario/map_server_map.h"
@@ -21,6 +22,8 @@
 
 namespace riskplan {
 namespace {
+
+using testing::sweptAngle;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kFineStepM = 0.002;     // independent ∫ f ds step
@@ -62,17 +65,6 @@ Eigen::VectorXd vec(std::initializer_list<double> values) {
 // Hazard bump on the start–goal line of the free world.
 double hazardCost(const Eigen::Vector2d& p) {
   return 1.0 + 20.0 * std::exp(-(p - Eigen::Vector2d(5.0, 5.0)).squaredNorm() / (2.0 * 0.8 * 0.8));
-}
-
-// Angle swept about c along the polyline, rad (each step's angle wrapped to (−π, π]).
-double sweptAngle(const std::vector<Eigen::Vector2d>& polyline, const Eigen::Vector2d& c) {
-  double total = 0.0;
-  for (std::size_t m = 1; m < polyline.size(); ++m) {
-    const Eigen::Vector2d a = polyline[m - 1] - c;
-    const Eigen::Vector2d b = polyline[m] - c;
-    total += std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
-  }
-  return total;
 }
 
 // ∫ f ds along the polyline by the midpoint rule at steps ≤ kFineStepM.

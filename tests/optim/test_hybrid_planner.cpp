@@ -15,6 +15,7 @@
 #include "riskplan/gp/risk_cost.h"
 #include "riskplan/optim/hybrid_planner.h"
 #include "riskplan/optim/plan_check.h"
+#include "winding.h"
 
 namespace riskplan {
 namespace {
@@ -91,16 +92,12 @@ struct Fixture {
 
 RobotState at(double x, double y) { return {0.0, Eigen::Vector2d(x, y), Eigen::Vector2d::Zero()}; }
 
-// Angle swept about c by the trajectory's positions, rad.
+// Angle swept about c by the trajectory's densified positions, rad.
 double sweptAngle(const Trajectory& t, const Eigen::Vector2d& c) {
-  double total = 0.0;
   const Trajectory dense = densify(t, 10);
-  for (int i = 1; i < dense.numStates(); ++i) {
-    const Eigen::Vector2d a = dense.q(i - 1).head<2>() - c;
-    const Eigen::Vector2d b = dense.q(i).head<2>() - c;
-    total += std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
-  }
-  return total;
+  std::vector<Eigen::Vector2d> polyline;
+  for (int i = 0; i < dense.numStates(); ++i) polyline.push_back(dense.q(i).head<2>());
+  return testing::sweptAngle(polyline, c);
 }
 
 double maxTrueHazard(const HazardField& hazard, const std::vector<ReferenceSample>& plan) {
