@@ -2,6 +2,7 @@
 #include "riskplan/core/hazard_field.h"
 
 #include <cmath>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -46,8 +47,37 @@ Eigen::Vector2d HazardSource::peak() const {
   return centre + orbit_radius * Eigen::Vector2d(std::sin(angle), std::cos(angle));
 }
 
-HazardField::HazardField(std::vector<HazardSource> sources) : sources_(std::move(sources)) {
+HazardField::HazardField(std::vector<HazardSource> sources,
+                         std::optional<PriorSampleHazard> prior_sample)
+    : sources_(std::move(sources)), prior_sample_(std::move(prior_sample)) {
   for (std::size_t i = 0; i < sources_.size(); ++i) validateSource(sources_[i], i);
+  if (!prior_sample_) return;
+  const PriorSampleHazard& ps = *prior_sample_;
+  if (!(ps.signal_variance >= 0.0) || !std::isfinite(ps.signal_variance)) {
+    throw std::invalid_argument("HazardField: prior sample signal_variance must be finite and >= 0, got " +
+                                formatNumber(ps.signal_variance));
+  }
+  if (!(ps.length_scale > 0.0) || !std::isfinite(ps.length_scale)) {
+    throw std::invalid_argument("HazardField: prior sample length_scale must be positive, got " +
+                                formatNumber(ps.length_scale));
+  }
+  if (ps.features < 1) {
+    throw std::invalid_argument("HazardField: prior sample needs at least one feature, got " +
+                                std::to_string(ps.features));
+  }
+  // The spectral density of the SE kernel is N(0, ℓ⁻² I) (Bochner), so
+  // E[g(p) g(p')] = s_f² E[cos(ω·(p − p'))] = k(p, p') (docs/math.md#prior-sample).
+  std::mt19937_64 rng(ps.seed);
+  std::normal_distribution<double> normal(0.0, 1.0 / ps.length_scale);
+  std::uniform_real_distribution<double> uniform(0.0, kTwoPi);
+  frequencies_.resize(ps.features, 2);
+  phases_.resize(ps.features);
+  for (int m = 0; m < ps.features; ++m) {
+    frequencies_(m, 0) = normal(rng);
+    frequencies_(m, 1) = normal(rng);
+    phases_[m] = uniform(rng);
+  }
+  feature_amplitude_ = std::sqrt(ps.signal_variance * 2.0 / ps.features);
 }
 
 // g_s = k exp(−(dx/w₁)²) exp(−(dy/w₂)²) with (dx, dy) = p − peak, so
@@ -64,6 +94,13 @@ double HazardField::value(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) c
     if (gradient != nullptr) {
       gradient->x() += -2.0 * g * ux / source.width_x;
       gradient->y() += -2.0 * g * uy / source.width_y;
+    }
+  }
+  if (prior_sample_) {  // a Σ_m cos(ω_m·p + b_m), ∇ = −a Σ_m sin(ω_m·p + b_m) ω_m
+    const Eigen::VectorXd angles = frequencies_ * p + phases_;
+    total += feature_amplitude_ * angles.array().cos().sum();
+    if (gradient != nullptr) {
+      *gradient -= feature_amplitude_ * (frequencies_.transpose() * angles.array().sin().matrix());
     }
   }
   return total;

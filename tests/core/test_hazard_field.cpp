@@ -194,5 +194,48 @@ TEST(HazardSensor, RejectsInvalidInput) {
                std::invalid_argument);
 }
 
+// A prior sample is a draw from the GP prior: over many seeds its variance at a point is s_f²
+// and its correlation at distance d is exp(−d²/2ℓ²) (the kernel the GP model assumes).
+TEST(PriorSampleHazard, CovarianceOverSeedsIsTheKernel) {
+  const double s2 = 400.0;
+  const double ell = 1.0;
+  const Eigen::Vector2d a(2.0, 3.0);
+  const Eigen::Vector2d b = a + Eigen::Vector2d(0.6, 0.8);  // d = ℓ
+  const int draws = 2000;
+  double sum_aa = 0.0, sum_ab = 0.0, sum_a = 0.0;
+  for (int seed = 0; seed < draws; ++seed) {
+    const HazardField field({}, PriorSampleHazard{s2, ell, 500, static_cast<std::uint64_t>(seed)});
+    const double ga = field.value(a);
+    const double gb = field.value(b);
+    sum_a += ga;
+    sum_aa += ga * ga;
+    sum_ab += ga * gb;
+  }
+  // Standard errors over 2000 draws: mean 20/√2000 ≈ 0.45, variance ≈ 400·√(2/2000) ≈ 13.
+  EXPECT_NEAR(sum_a / draws, 0.0, 2.0);
+  EXPECT_NEAR(sum_aa / draws, s2, 50.0);
+  EXPECT_NEAR(sum_ab / draws, s2 * std::exp(-0.5), 50.0);
+}
+
+TEST(PriorSampleHazard, GradientMatchesCentralDifferencesAndSeedFixesTheField) {
+  const PriorSampleHazard prior{196.0, 0.8, 300, 7};
+  const HazardField field({}, prior);
+  const HazardField again({}, prior);
+  const double h = 1e-6;
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0.3, 0.4), Eigen::Vector2d(4.0, -2.5)}) {
+    Eigen::Vector2d gradient;
+    const double g = field.value(p, &gradient);
+    EXPECT_EQ(g, again.value(p));
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector2d e = Eigen::Vector2d::Unit(i) * h;
+      EXPECT_NEAR(gradient[i], (field.value(p + e) - field.value(p - e)) / (2.0 * h), 1e-5);
+    }
+  }
+  EXPECT_NE(field.value(Eigen::Vector2d(1, 1)),
+            HazardField({}, PriorSampleHazard{196.0, 0.8, 300, 8}).value(Eigen::Vector2d(1, 1)));
+  EXPECT_THROW(HazardField({}, PriorSampleHazard{196.0, 0.0, 300, 7}), std::invalid_argument);
+  EXPECT_THROW(HazardField({}, PriorSampleHazard{196.0, 1.0, 0, 7}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace riskplan

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -23,19 +24,38 @@ struct HazardSource {
   Eigen::Vector2d peak() const;
 };
 
-// g(p) = Σ_s g_s(p). Throws std::invalid_argument for non-positive widths or a phase
-// outside [0, 1].
+// A field drawn from the GP model's own prior — zero mean, squared-exponential kernel
+// k(p, p') = s_f² exp(−|p − p'|²/(2ℓ²)) — by M random Fourier features (docs/math.md#prior-sample):
+//   g(p) = s_f √(2/M) Σ_m cos(ω_m·p + b_m),  ω_m ~ N(0, ℓ⁻² I),  b_m ~ U[0, 2π),
+// whose covariance is the kernel up to O(1/√M). The well-specified case of the hazard model:
+// what cautious mode's guarantee is stated for.
+struct PriorSampleHazard {
+  double signal_variance = 400.0;  // s_f², hazard units²
+  double length_scale = 1.0;       // ℓ, m
+  int features = 500;              // M
+  std::uint64_t seed = 0;          // the draw (ω, b) from a seeded 64-bit Mersenne Twister
+};
+
+// g(p) = Σ_s g_s(p) (+ the prior sample, when there is one). Throws std::invalid_argument for
+// non-positive widths or a phase outside [0, 1], and for a prior sample with s_f² < 0, ℓ ≤ 0
+// or M < 1.
 class HazardField {
  public:
   HazardField() = default;
-  explicit HazardField(std::vector<HazardSource> sources);
+  explicit HazardField(std::vector<HazardSource> sources,
+                       std::optional<PriorSampleHazard> prior_sample = std::nullopt);
 
   // Value at p; if gradient is non-null it receives ∇g(p).
   double value(const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr) const;
   const std::vector<HazardSource>& sources() const { return sources_; }
+  const std::optional<PriorSampleHazard>& priorSample() const { return prior_sample_; }
 
  private:
   std::vector<HazardSource> sources_;
+  std::optional<PriorSampleHazard> prior_sample_;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> frequencies_;  // ω_m per row, rad/m
+  Eigen::VectorXd phases_;                                // b_m, rad
+  double feature_amplitude_ = 0.0;                        // s_f √(2/M)
 };
 
 // z = g(p) + ε, ε ~ N(0, σ_n²), from a seeded 64-bit Mersenne Twister so that the same seed
