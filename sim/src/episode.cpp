@@ -405,9 +405,62 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     retreated_m = 0.0;
   };
 
+  // At rest (or retreating) and nothing passes: the belief's own route to the goal, or a
+  // short move toward the edge of its safe set; the mission ends when neither exists.
+  // false: decided (the mission ended or the robot explores); true: hold or retreat.
+  auto exploreOrEnd = [&](StepRecord& r, const RobotState& s) -> bool {
+    const BeliefRoute route =
+        beliefRoute(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
+                    robot.boundingRadius(), position(s), settings.goal, sup);
+    if (route.kind == BeliefRoute::Kind::kNoProgress) {
+      r.status = StepStatus::kInfeasible;
+      result.metrics.verdict_reason = route.reason;
+      finished = true;
+      return false;
+    }
+    if (route.kind != BeliefRoute::Kind::kUnknown) {
+      if (route.length_m < best_route_m - sup.explore_min_m) {
+        best_route_m = route.length_m;
+        best_route_t = s.t;
+      } else if (s.t - best_route_t > sup.stall_time_s) {
+        r.status = StepStatus::kInfeasible;
+        result.metrics.verdict_reason =
+            "no safe progress: for " + formatNumber(sup.stall_time_s) +
+            " s the belief's route to the goal did not get shorter by " +
+            formatNumber(sup.explore_min_m) + " m";
+        finished = true;
+        return false;
+      }
+    }
+    // No path under α by the belief: a slow move toward its safe set's frontier. (With a path,
+    // the robot holds and retreats for the planner's repairs: following the grid route at
+    // speed rode the α contour in the measured campaigns.)
+    if (route.kind == BeliefRoute::Kind::kExplore) {
+      PlanUpdate routed =
+          planner.followRoute(s, route.waypoints, false, sup.explore_speed_mps, acceptor(s));
+      r.update.planning_time_s += routed.planning_time_s;
+      r.update.solver_iterations += routed.solver_iterations;
+      r.update.note += "; " + routed.note;
+      if (routed.plan_usable && !routed.plan.empty()) {
+        follow(r, s, std::move(routed.plan), StepStatus::kExploring);
+        return false;
+      }
+    }
+    return true;
+  };
+
   // Decides what the robot does after the proposal made at state s; fills the record.
   auto decide = [&](StepRecord& r, const RobotState& s, StepStatus previous) {
     const bool moving_on = followsPlan(previous);
+    // The planner's own proof that the mission cannot go on (cautious mode, at rest).
+    auto endsMission = [&](const PlanUpdate& u) {
+      if (u.infeasible.empty()) return false;
+      r.status = StepStatus::kInfeasible;
+      result.metrics.verdict_reason = u.infeasible;
+      finished = true;
+      return true;
+    };
+    if (endsMission(r.update)) return;
     if (moving_on && !r.update.plan.empty()) {
       const PlanVerdict verdict =
           check.check(r.update.plan, s.t, std::min(planner.nextMoveEndTime(s), r.update.plan.back().t));
@@ -447,6 +500,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     r.update.planning_time_s += repaired.planning_time_s;
     r.update.solver_iterations += repaired.solver_iterations;
     if (repaired.global_search) r.update.global_search = repaired.global_search;
+    if (repaired.certified) r.update.certified = repaired.certified;
+    if (endsMission(repaired)) return;
     if (repaired.plan_usable && !repaired.plan.empty()) {
       r.update.note = repaired.note;
       follow(r, s, std::move(repaired.plan), StepStatus::kRepaired);
@@ -462,45 +517,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       return;
     }
     if (moving_on || previous == StepStatus::kStopped) retreat_from = result.executed.size() - 1;
-    // At rest (or retreating) and nothing passes: the belief's own route to the goal, or a
-    // short move toward the edge of its safe set; the mission ends when neither exists.
-    const BeliefRoute route =
-        beliefRoute(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
-                    robot.boundingRadius(), position(s), settings.goal, sup);
-    if (route.kind == BeliefRoute::Kind::kNoProgress) {
-      r.status = StepStatus::kInfeasible;
-      result.metrics.verdict_reason = route.reason;
-      finished = true;
-      return;
-    }
-    if (route.kind != BeliefRoute::Kind::kUnknown) {
-      if (route.length_m < best_route_m - sup.explore_min_m) {
-        best_route_m = route.length_m;
-        best_route_t = s.t;
-      } else if (s.t - best_route_t > sup.stall_time_s) {
-        r.status = StepStatus::kInfeasible;
-        result.metrics.verdict_reason =
-            "no safe progress: for " + formatNumber(sup.stall_time_s) +
-            " s the belief's route to the goal did not get shorter by " +
-            formatNumber(sup.explore_min_m) + " m";
-        finished = true;
-        return;
-      }
-    }
-    // No path under α by the belief: a slow move toward its safe set's frontier. (With a path,
-    // the robot holds and retreats for the planner's repairs: following the grid route at
-    // speed rode the α contour in the measured campaigns.)
-    if (route.kind == BeliefRoute::Kind::kExplore) {
-      PlanUpdate routed =
-          planner.followRoute(s, route.waypoints, false, sup.explore_speed_mps, acceptor(s));
-      r.update.planning_time_s += routed.planning_time_s;
-      r.update.solver_iterations += routed.solver_iterations;
-      r.update.note += "; " + routed.note;
-      if (routed.plan_usable && !routed.plan.empty()) {
-        follow(r, s, std::move(routed.plan), StepStatus::kExploring);
-        return;
-      }
-    }
+    if (sup.explore_belief && !exploreOrEnd(r, s)) return;
     if (hold_count < sup.hold_decisions &&
         (previous != StepStatus::kRetreating)) {
       ++hold_count;

@@ -42,6 +42,15 @@ struct GlobalSearchRecord {
   std::string outcome;     // one line: what was adopted and why, or why nothing was
 };
 
+// Cautious mode's certified set at a step (CautiousPlanner, docs/math.md#cautious-mode).
+struct CertifiedSetRecord {
+  double area_m2 = 0.0;            // cells with r_β ≤ α − δ
+  double reachable_area_m2 = 0.0;  // of those, connected to the robot
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();  // the frontier point planned to
+  double target_cost_to_go_m = 0.0;  // its route length to the goal through unexplored space
+  std::string kind;                  // "goal", "frontier" or "no_progress"
+};
+
 struct PlanUpdate {
   bool replanned = false;     // a new plan was computed at this call
   bool plan_usable = true;    // the planner's own verdict on the plan it holds now
@@ -56,6 +65,11 @@ struct PlanUpdate {
   std::optional<Eigen::Vector2d> replan_trigger;
   double plan_cost = 0.0;     // the planner's own objective of the plan (BIT*: J = ∫ f ds)
   std::optional<GlobalSearchRecord> global_search;  // set when a global search ran at this call
+  std::optional<CertifiedSetRecord> certified;      // set by a planner in cautious mode
+  // Non-empty: the planner proves, by its own belief, that the mission cannot go on (cautious
+  // mode: the certified set stopped growing toward the goal); the supervisor ends it with this
+  // verdict reason.
+  std::string infeasible;
 };
 
 // The supervisor's acceptance test, handed to OnlinePlanner::repair: true when the plan may be

@@ -56,6 +56,10 @@ struct SupervisorSettings {
   // A proposal refused for its next move (risk or kinematics) is tried at 1/2 and 1/4 of its
   // speed along the same path before the planner's repairs.
   bool slow_down = true;
+  // false: no belief route, exploring or stall verdict of the supervisor's own — the planner
+  // explores and decides the verdict itself (cautious mode's certified-set frontier); a failed
+  // repair at rest holds, then retreats.
+  bool explore_belief = true;
 };
 
 struct EpisodeSettings {

@@ -1,0 +1,71 @@
+#pragma once
+// Cautious mode (docs/math.md#cautious-mode): instead of trusting unexplored space, the robot
+// only ever plans inside the certified set {x : r_β(x) ≤ α − δ} of its belief, to the point of
+// that set's frontier best by cost-to-go (certified_set.h), and arrives there at rest. Every
+// plan therefore ends inside the set, so the plan check holds the whole plan (stopping
+// distance included) to α, and the robot can always stop where it has certified. Sensing on
+// the way grows the set; the next decision moves the target on. When no certified point is
+// closer to the goal than the robot and the robot is at rest, the mission ends with the verdict
+// "goal not reachable under α by what the robot can certify".
+//
+// At every decision (start, update, repair) the target is recomputed on the current belief
+// and a fresh plan is laid along the route at the nominal speed, optimised by the same iGPMP2
+// optimiser with the robot's state held; when the optimised plan fails the check and the
+// unoptimised seed passes, the seed is the plan. Not thread-safe.
+
+#include <Eigen/Core>
+#include <limits>
+#include <memory>
+
+#include "riskplan/optim/certified_set.h"
+#include "riskplan/optim/igpmp2_planner.h"
+#include "riskplan/optim/plan_check.h"
+
+namespace riskplan {
+
+struct CautiousPlannerSettings {
+  IncrementalPlannerSettings local;
+  // resolution, clearance (raised to the robot's radius + half a cell), margin δ.
+  CertifiedSetSettings set;
+  // The robot counts as at rest (and may be given the verdict) below this speed, m/s.
+  double rest_speed_mps = 0.1;
+  // The verdict also comes when, at rest, this many decisions in a row found no plan to the
+  // target that passes the plan check (the set and the check's forecast disagree: the robot
+  // cannot certify a move), or when the robot's cost-to-go has not fallen by a cell for
+  // stall_time_s.
+  int failures_at_rest = 2;
+  double stall_time_s = 10.0;
+};
+
+class CautiousPlanner : public IncrementalGpmp2Planner {
+ public:
+  // risk_cost: the planners' risk cost (the optimiser's risk factor), not null. check: the
+  // supervisor's plan check; its RiskCost is the belief the set is certified on and its α the
+  // set's bound. Throws std::invalid_argument for null arguments, a check without a belief,
+  // and what IncrementalGpmp2Planner and the certified set reject.
+  CautiousPlanner(std::shared_ptr<const World> world, RobotModel robot,
+                  CautiousPlannerSettings settings, std::shared_ptr<const RiskCost> risk_cost,
+                  Eigen::VectorXd goal_q, std::shared_ptr<const PlanCheck> check);
+
+  std::string name() const override { return "cautious"; }
+  PlanUpdate start(const RobotState& state) override;
+  PlanUpdate update(const RobotState& state) override;
+  PlanUpdate repair(const RobotState& state, const PlanAcceptor& accept) override;
+
+  const FrontierTarget& lastTarget() const { return target_; }
+
+ private:
+  // The target on today's belief and a plan to it that accept passes (adopted), or an
+  // unusable update (with the verdict when no target reduces the cost-to-go at rest).
+  PlanUpdate planToFrontier(const RobotState& state, const PlanAcceptor& accept);
+  PlanAcceptor checkFrom(const RobotState& state) const;
+
+  CautiousPlannerSettings cautious_;
+  std::shared_ptr<const PlanCheck> check_;
+  FrontierTarget target_;
+  int failed_at_rest_ = 0;            // consecutive decisions at rest without a passing plan
+  double best_cost_to_go_ = std::numeric_limits<double>::infinity();  // the robot's, m
+  double best_time_ = 0.0;            // when it last fell by a cell
+};
+
+}  // namespace riskplan
