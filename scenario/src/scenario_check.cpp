@@ -20,6 +20,8 @@ namespace {
 using namespace scenario_limits;
 
 constexpr int kMaxSupportStates = 100000;
+// Random Fourier features of a prior-sample hazard: each reading and figure cell costs M cosines.
+constexpr int kMaxPriorSampleFeatures = 100000;
 constexpr int kMaxHybridCandidates = 16;  // each is one iGPMP2 batch solve per search
 
 // The run budget (docs/scenarios.md, "Size limits"): what one replay may need, about 2 GB of
@@ -309,6 +311,13 @@ void Checker::checkHazardSensorGp() const {
     inRange(source.phase, 0.0, 1.0, false, path + ".phase", "[0, 1]");
     nonNegative(source.orbit_radius, path + ".orbit_radius");
   }
+  if (scenario_.hazard_prior_sample) {
+    const PriorSampleHazard& prior = *scenario_.hazard_prior_sample;
+    nonNegative(prior.signal_variance, "hazard.prior_sample.signal_variance");
+    positive(prior.length_scale, "hazard.prior_sample.length_scale");
+    atLeast(prior.features, 1, "hazard.prior_sample.features");
+    atMost(prior.features, kMaxPriorSampleFeatures, "hazard.prior_sample.features");
+  }
   nonNegative(scenario_.sensor.noise_variance, "sensor.noise_variance");
   nonNegative(scenario_.sensor.spacing, "sensor.spacing");
 
@@ -337,6 +346,27 @@ void Checker::checkRisk() const {
   }
   positive(risk.cost.gamma, "risk.gamma");
   positive(risk.sigma, "risk.sigma");
+  if (risk.cautious) {
+    // docs/math.md#cautious-mode: the guarantee rests on unexplored space being unsafe.
+    require(risk.enabled, "risk.mode", "cautious mode needs risk.enabled: true");
+    const double prior = priorRisk(scenario_);
+    const double c = RiskMetric(risk.cost.metric, risk.cost.beta).coefficient();
+    require(c > 0.0, "risk.mode",
+            "cautious mode needs an upper-tail metric (var or cvar): with the expectation every "
+            "point's risk is its mean, and unexplored space (mean 0) could never be unsafe");
+    require(prior > risk.cost.alpha, "risk.mode",
+            "cautious mode needs the prior risk of unexplored space above alpha, so that only "
+            "what the robot has sensed counts as safe; r_beta of N(0, gp.signal_variance) = " +
+                formatMeasure(prior) + " <= alpha = " + formatNumber(risk.cost.alpha) +
+                ": raise gp.signal_variance above " +
+                formatMeasure((risk.cost.alpha / c) * (risk.cost.alpha / c)) +
+                " or use mode: optimistic");
+    require(risk.check_whole_plan, "risk.check",
+            "cautious mode checks the whole plan (it ends inside the certified set); "
+            "remove check: execution");
+    require(scenario_.planner.type != PlannerKind::kBitStar, "planner.type",
+            "cautious mode plans with iGPMP2 (planner.type igpmp2 or hybrid), not bitstar");
+  }
 }
 
 void Checker::checkPlanner() const {
@@ -445,7 +475,7 @@ std::vector<std::string> scenarioWarnings(const Scenario& s) {
     const double prior = priorRisk(s);
     const double alpha = s.risk.cost.alpha;
     const double noise = std::sqrt(s.sensor.noise_variance);
-    warn(prior > alpha, "gp.signal_variance",
+    warn(prior > alpha && !s.risk.cautious, "gp.signal_variance",
          "the prior risk of unexplored space (r_beta of N(0, signal_variance) = " +
              formatMeasure(prior) + ") is above alpha = " + formatNumber(alpha) +
              ": every place the robot has not sensed counts as unsafe, so it may not move");
@@ -455,6 +485,9 @@ std::vector<std::string> scenarioWarnings(const Scenario& s) {
              ") under alpha = " + formatNumber(alpha) +
              ": the robot trusts unexplored space and learns of a hazard only on its slope");
   }
+  warn(s.risk.cautious && s.gp.fit_period > 0, "gp.fit_period",
+       "cautious mode's guarantee assumes the GP hyperparameters are known; refitting them "
+       "from the samples (fit_period > 0) voids it");
   warn(s.risk.cost.beta < kWarnBeta, "risk.beta",
        formatNumber(s.risk.cost.beta) + " is far in the tail; the risk is ill-conditioned and "
        "planning may be slow (0.05 is the 95 % level)");

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -85,6 +86,11 @@ void Parser::parseRoot(const YAML::Node& root, const fs::path& directory) {
     sensor.read("spacing", &scenario_.sensor.spacing);
   }
   parseGp(top);  // after sensor: the GP noise defaults to the sensor's
+  if (scenario_.hazard_prior_sample) {  // after gp: a prior sample defaults to the GP's prior
+    PriorSampleHazard& prior = *scenario_.hazard_prior_sample;
+    if (std::isnan(prior.signal_variance)) prior.signal_variance = scenario_.gp.hyperparameters.signal_variance;
+    if (std::isnan(prior.length_scale)) prior.length_scale = scenario_.gp.hyperparameters.length_scale;
+  }
   parseRisk(top);
   parsePlanner(top);  // after risk: trigger_beta defaults to beta / 5
   parseOutputs(top);
@@ -243,7 +249,20 @@ void Parser::parsePose(const Section& root, const std::string& key, ScenarioPose
 
 void Parser::parseHazard(const Section& root) {
   if (!root.has("hazard")) return;
-  const Section hazard = section(root.get("hazard"), "hazard", {"sources"});
+  const Section hazard = section(root.get("hazard"), "hazard", {"sources", "prior_sample"});
+  if (hazard.has("prior_sample")) {
+    // Its defaults are the GP's, read later: marked NaN here, filled in parseGp.
+    const Section sample = section(hazard.get("prior_sample"), hazard.path("prior_sample"),
+                                   {"signal_variance", "length_scale", "features", "seed"});
+    PriorSampleHazard prior;
+    prior.signal_variance = std::numeric_limits<double>::quiet_NaN();
+    prior.length_scale = std::numeric_limits<double>::quiet_NaN();
+    sample.read("signal_variance", &prior.signal_variance);
+    sample.read("length_scale", &prior.length_scale);
+    sample.read("features", &prior.features);
+    sample.read("seed", &prior.seed);
+    scenario_.hazard_prior_sample = prior;
+  }
   if (!hazard.has("sources")) return;
   const std::string path = hazard.path("sources");
   const std::vector<YAML::Node> items = list(hazard.get("sources"), path);
@@ -327,7 +346,7 @@ void Parser::parseExpect(const Section& root) {
 
 const std::vector<std::string>& riskSectionKeys() {
   static const std::vector<std::string> keys{"enabled", "metric", "beta",  "alpha", "alpha_plan",
-                                             "gamma",   "gradient", "sigma", "check"};
+                                             "gamma",   "gradient", "sigma", "check", "mode"};
   return keys;
 }
 
@@ -354,6 +373,10 @@ void readRiskSection(YamlReader* reader, const YAML::Node& node, const std::stri
   if (section_risk.has("check")) {
     risk.check_whole_plan = reader->choice<bool>(section_risk.get("check"), section_risk.path("check"),
                                          {{"whole_plan", true}, {"execution", false}});
+  }
+  if (section_risk.has("mode")) {
+    risk.cautious = reader->choice<bool>(section_risk.get("mode"), section_risk.path("mode"),
+                                         {{"optimistic", false}, {"cautious", true}});
   }
 }
 

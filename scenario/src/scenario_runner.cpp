@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "riskplan/optim/bitstar_planner.h"
+#include "riskplan/optim/cautious_planner.h"
 #include "riskplan/optim/hybrid_planner.h"
 #include "riskplan/optim/igpmp2_planner.h"
 #include "riskplan/sim/run_output.h"
@@ -48,6 +49,17 @@ std::unique_ptr<OnlinePlanner> makeHybrid(const Scenario& s, const ScenarioSetup
   settings.switch_ratio = h.switch_ratio;
   return std::make_unique<HybridPlanner>(setup.world, setup.robot, settings, setup.planning_risk,
                                          toConfiguration(s.goal, setup.robot.type()), setup.check);
+}
+
+// Cautious mode (docs/math.md#cautious-mode): iGPMP2 plans to the certified set's frontier.
+std::unique_ptr<OnlinePlanner> makeCautious(const Scenario& s, const ScenarioSetup& setup,
+                                            const ScenarioOverrides& overrides) {
+  CautiousPlannerSettings settings;
+  settings.local = igpmp2Settings(s, setup, true, overrides);
+  settings.set.resolution_m = cautiousResolution(s);
+  settings.set.margin = cautiousMargin(s);
+  return std::make_unique<CautiousPlanner>(setup.world, setup.robot, settings, setup.planning_risk,
+                                           toConfiguration(s.goal, setup.robot.type()), setup.check);
 }
 
 std::unique_ptr<OnlinePlanner> makeBitStar(const Scenario& s, const ScenarioSetup& setup,
@@ -152,6 +164,13 @@ double alphaPlan(const Scenario& s) {
   return prior < alpha ? alpha - kAlphaPlanMarginFraction * (alpha - prior) : alpha;
 }
 
+double cautiousResolution(const Scenario& s) { return 0.1 * s.gp.hyperparameters.length_scale; }
+
+double cautiousMargin(const Scenario& s) {
+  const RiskMetric metric(s.risk.cost.metric, s.risk.cost.beta);
+  return std::min(metric.coefficient() * std::sqrt(s.sensor.noise_variance), 0.05 * s.risk.cost.alpha);
+}
+
 PlanCheckSettings planCheckSettings(const Scenario& s) {
   PlanCheckSettings c;
   c.alpha = s.risk.cost.alpha;
@@ -168,7 +187,7 @@ PlanCheckSettings planCheckSettings(const Scenario& s) {
 ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& overrides) {
   ScenarioSetup setup{std::make_shared<const World>(buildWorld(scenario)),
                       buildRobot(scenario),
-                      HazardField(scenario.hazard_sources),
+                      HazardField(scenario.hazard_sources, scenario.hazard_prior_sample),
                       nullptr, nullptr, nullptr, nullptr, nullptr, {}, {}};
   setup.gp = std::make_shared<GaussianProcess>(scenario.gp.hyperparameters);
   setup.risk = std::make_shared<const RiskCost>(setup.gp, scenario.risk.cost);
@@ -212,6 +231,11 @@ ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& o
   setup.check = std::make_shared<const PlanCheck>(setup.world, setup.robot,
                                                   planCheckSettings(scenario),
                                                   use_risk ? setup.risk : nullptr);
+  if (scenario.risk.cautious && use_risk && usesIgpmp2(scenario.planner.type)) {
+    e.supervisor.explore_belief = false;  // the planner explores its certified set itself
+    setup.planner = makeCautious(scenario, setup, overrides);
+    return setup;
+  }
   switch (scenario.planner.type) {
     case PlannerKind::kIgpmp2:
       setup.planner = makeIgpmp2(scenario, setup, use_risk, overrides);

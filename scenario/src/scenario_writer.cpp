@@ -104,6 +104,12 @@ std::string scenarioYaml(const Scenario& s, const std::string& header) {
         << "], phase: " << number(h.phase) << ", orbit_radius: " << number(h.orbit_radius) << "}";
   }
   out << "]\n";
+  if (s.hazard_prior_sample) {
+    const PriorSampleHazard& prior = *s.hazard_prior_sample;
+    out << "  prior_sample: {signal_variance: " << number(prior.signal_variance)
+        << ", length_scale: " << number(prior.length_scale) << ", features: " << prior.features
+        << ", seed: " << prior.seed << "}\n";
+  }
   out << "sensor:\n  noise_variance: " << number(s.sensor.noise_variance)
       << "\n  spacing: " << number(s.sensor.spacing) << "\n";
   const GpHyperparameters& gp = s.gp.hyperparameters;
@@ -119,6 +125,7 @@ std::string scenarioYaml(const Scenario& s, const std::string& header) {
       << "\n  sigma: " << number(r.sigma) << "\n";
   if (r.alpha_plan) out << "  alpha_plan: " << number(*r.alpha_plan) << "\n";
   out << "  check: " << (r.check_whole_plan ? "whole_plan" : "execution") << "\n";
+  out << "  mode: " << (r.cautious ? "cautious" : "optimistic") << "\n";
   const Igpmp2Settings& g = s.planner.igpmp2;
   const BitStarSettings& b = s.planner.bitstar;
   out << "planner:\n  type: " << toString(s.planner.type)

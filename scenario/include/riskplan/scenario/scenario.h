@@ -90,6 +90,10 @@ struct ScenarioRisk {
   // keep a margin. Absent: α − kAlphaPlanMarginFraction·(α − prior risk), see alphaPlan().
   std::optional<double> alpha_plan;
   bool check_whole_plan = true;  // `check: whole_plan | execution`, the plan check's span
+  // `mode: optimistic | cautious`. Optimistic (the paper's): unexplored space carries the prior's
+  // risk, under α, and is trusted. Cautious: the prior's risk is above α, and the robot only plans
+  // inside the certified set {r_β ≤ α − δ} (docs/math.md#cautious-mode).
+  bool cautious = false;
 };
 
 constexpr double kAlphaPlanMarginFraction = 0.1;
@@ -181,6 +185,9 @@ struct Scenario {
   // The mission ends at this time (s) if the goal is not reached; absent: 3·duration.
   std::optional<double> mission_time_limit_s;
   std::vector<HazardSource> hazard_sources;
+  // `hazard.prior_sample:` a field drawn from the GP prior (added to the sources); its
+  // signal_variance and length_scale default to the gp section's, so it is well specified.
+  std::optional<PriorSampleHazard> hazard_prior_sample;
   ScenarioSensor sensor;
   ScenarioGp gp;
   ScenarioRisk risk;

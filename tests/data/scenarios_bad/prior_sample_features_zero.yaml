@@ -1,0 +1,6 @@
+# expect: 6 hazard.prior_sample.features must be >= 1, got 0
+world: {min: [0, 0], max: [10, 10]}
+start: {position: [1, 1]}
+goal: {position: [9, 9]}
+hazard:
+  prior_sample: {features: 0}
