@@ -306,7 +306,7 @@ bool validName(const std::string& name) {
 CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& path) {
   CampaignVariant v;
   v.location = locationOf(config_.file, node.Mark());
-  const YamlSection s = section(node, path, {"name", "planner", "risk"});
+  const YamlSection s = section(node, path, {"name", "planner", "risk", "gp"});
   s.readRequired("name", &v.name);
   if (!validName(v.name)) {
     fail(s.path("name"),
@@ -326,7 +326,13 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
   if (s.has("risk")) {
     // α, α_plan and the check's span are the mission's, the same for every variant.
     readRiskSection(this, s.get("risk"), s.path("risk"), &v.risk,
-                    {"enabled", "metric", "beta", "gamma", "gradient", "sigma"});
+                    {"enabled", "metric", "beta", "gamma", "gradient", "sigma", "mode"});
+  }
+  if (s.has("gp")) {
+    // The belief's prior: cautious and optimistic mode need different signal variances.
+    const YamlSection gp = section(s.get("gp"), s.path("gp"), {"signal_variance"});
+    double signal_variance = 0.0;
+    if (gp.read("signal_variance", &signal_variance)) v.signal_variance = signal_variance;
   }
   if (s.has("planner")) {
     const std::string type =

@@ -395,6 +395,10 @@ std::vector<EpisodeDraw> drawEpisodes(const CampaignConfig& config,
         d.goal.heading_rad = towards;
       }
       d.hazard_sources = base.hazard_sources;
+      if (base.hazard_prior_sample) {  // a fresh draw of the prior field per episode and attempt
+        d.prior_sample = base.hazard_prior_sample;
+        d.prior_sample->seed = mix64(stream ^ (0x9E37u + static_cast<std::uint64_t>(attempt)));
+      }
       if (config.hazard) {
         const HazardRule& h = *config.hazard;
         d.hazard_sources.clear();
@@ -416,8 +420,8 @@ std::vector<EpisodeDraw> drawEpisodes(const CampaignConfig& config,
       if (line.norm() < config.min_distance_m) problem = "start and goal closer than min_distance";
       if (problem.empty()) problem = poseProblem(d.start, config.start, "start");
       if (problem.empty()) problem = poseProblem(d.goal, config.goal, "goal");
-      if (problem.empty() && drawn) {
-        const HazardField field(d.hazard_sources);
+      if (problem.empty() && (drawn || d.prior_sample)) {
+        const HazardField field(d.hazard_sources, d.prior_sample);
         if (field.value(d.start.position) > max_endpoint ||
             field.value(d.goal.position) > max_endpoint) {
           problem = "hazard at the start or goal above " + formatMeasure(max_endpoint);
@@ -460,6 +464,7 @@ Scenario episodeScenario(const CampaignConfig& config, const EpisodeDraw& draw) 
   s.start = draw.start;
   s.goal = draw.goal;
   s.hazard_sources = draw.hazard_sources;
+  s.hazard_prior_sample = draw.prior_sample;
   s.seed = draw.seed;
   s.name = config.name + "-" + std::to_string(draw.episode);
   if (config.start) relocate(&s, "start", config.locate("start"));
@@ -479,12 +484,14 @@ Scenario variantScenario(const CampaignConfig& config, const Scenario& episode_s
   Scenario s = episode_scenario;
   s.planner = v.planner;
   s.risk = v.risk;
+  if (v.signal_variance) s.gp.hyperparameters.signal_variance = *v.signal_variance;
   s.planner.type = v.kind == VariantKind::kBitStar  ? PlannerKind::kBitStar
                    : v.kind == VariantKind::kHybrid ? PlannerKind::kHybrid
                                                     : PlannerKind::kIgpmp2;
   if (v.kind == VariantKind::kOracle) {
     s.risk.enabled = true;
     s.risk.cost.metric = RiskMetricKind::kExpectation;
+    s.risk.cautious = false;  // the oracle plans once on the truth: nothing to certify
   }
   for (const auto& [key, where] : v.locations) relocate(&s, key, where);
   checkScenarioValues(s);

@@ -46,12 +46,17 @@ TruthSamples truthSamples(const HazardField& hazard, const WorldBounds& bounds,
                           const OracleSettings& settings) {
   TruthSamples truth;
   const std::vector<HazardSource>& sources = hazard.sources();
-  if (sources.empty()) return truth;
+  const std::optional<PriorSampleHazard>& field = hazard.priorSample();
+  if (sources.empty() && !field) return truth;
   double min_width = std::numeric_limits<double>::infinity();
   double max_gain = 0.0;
   for (const HazardSource& s : sources) {
     min_width = std::min({min_width, s.width_x, s.width_y});
     max_gain = std::max(max_gain, s.gain);
+  }
+  if (field) {  // a prior sample varies on the scale ℓ everywhere: the lattice covers the world
+    min_width = std::min(min_width, std::sqrt(2.0) * field->length_scale);
+    max_gain = std::max(max_gain, 3.0 * std::sqrt(field->signal_variance));
   }
   GpHyperparameters& h = truth.hyperparameters;
   h.length_scale = min_width / std::sqrt(2.0);
@@ -64,7 +69,7 @@ TruthSamples truthSamples(const HazardField& hazard, const WorldBounds& bounds,
   for (int ix = 0; ix < nx; ++ix) {
     for (int iy = 0; iy < ny; ++iy) {
       const Eigen::Vector2d p = bounds.min + spacing * Eigen::Vector2d(ix, iy);
-      bool near = false;
+      bool near = field.has_value();
       for (const HazardSource& s : sources) {
         const Eigen::Vector2d d = (p - s.peak()).cwiseAbs();
         if (d.x() <= settings.margin * s.width_x && d.y() <= settings.margin * s.width_y) {
@@ -281,7 +286,7 @@ std::shared_ptr<GaussianProcess> truthGp(const HazardField& hazard, const WorldB
 EpisodeResult runOracleEpisode(const Scenario& scenario, const OracleSettings& settings) {
   const auto world = std::make_shared<const World>(buildWorld(scenario));
   const RobotModel robot = buildRobot(scenario);
-  const HazardField hazard(scenario.hazard_sources);
+  const HazardField hazard(scenario.hazard_sources, scenario.hazard_prior_sample);
   RiskCostParameters truth_cost = scenario.risk.cost;
   truth_cost.metric = RiskMetricKind::kExpectation;
   truth_cost.alpha = scenario.risk.cost.alpha * (1.0 - settings.alpha_margin);

@@ -76,6 +76,7 @@ struct CampaignVariant {
   VariantKind kind = VariantKind::kIgpmp2;
   ScenarioPlanner planner;  // the planner keys every episode of this variant runs with
   ScenarioRisk risk;        // likewise the risk keys (α, α_plan and check stay the base's)
+  std::optional<double> signal_variance;  // `gp: {signal_variance}`: the belief's prior s_f²
   // Scenario key path ("risk.beta") → where the override is written in the campaign file,
   // so value errors of the resulting scenario point at the campaign line.
   std::map<std::string, SourceLocation> locations;

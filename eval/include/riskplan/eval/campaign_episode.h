@@ -31,6 +31,8 @@ struct EpisodeDraw {
   ScenarioPose start;
   ScenarioPose goal;
   std::vector<HazardSource> hazard_sources;
+  // The base scenario's hazard.prior_sample with this episode's seed (absent without one).
+  std::optional<PriorSampleHazard> prior_sample;
 };
 
 // The draws of the given episodes (the base world is built once for all). Throws
