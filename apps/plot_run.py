@@ -378,9 +378,8 @@ class Run:
             return None, None
         if used not in self._plans:
             table = read_table(self.plan_files[used], RUN_COLUMNS["plan"])
-            if table["x"].size == 0:
-                raise RunError("%s: no rows" % self.plan_files[used])
-            self._plans[used] = table
+            # No rows: the planner had no plan at that step (e.g. the mission ended at its start).
+            self._plans[used] = table if table["x"].size > 0 else None
         return self._plans[used], used
 
     def step_row(self, step):
