@@ -313,6 +313,11 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
            << (m.collision_free ? "no collision" : "COLLISION") << ", max true hazard "
            << m.max_true_hazard << " (bound " << scenario.expect.max_hazard << "), path "
            << m.path_length_m << " m, replanning median " << m.planning_time_median_ms << " ms\n";
+    // Why the mission ended, when it was not the goal: the verdict is the run's answer.
+    if (!m.goal_reached) {
+      stream << "mission ended: " << m.verdict
+             << (m.verdict_reason.empty() ? "" : " (" + m.verdict_reason + ")") << "\n";
+    }
     stream << "outputs: " << options.out_dir << "/metrics.json";
     if (options.plots) stream << ", figures in " << options.out_dir << "/figures/";
     if (animation_written) stream << ", animation " << options.out_dir << "/animation.gif";

@@ -68,7 +68,7 @@ OBSTACLE_COLOUR = "0.18"
 START_COLOUR = "#2ca02c"
 GOAL_COLOUR = "#ffbf00"
 
-PLANNER_LABELS = {"igpmp2": "iGPMP2", "bitstar": "BIT*"}
+PLANNER_LABELS = {"igpmp2": "iGPMP2", "bitstar": "BIT*", "cautious": "cautious iGPMP2"}
 STEP_FILE_RE = re.compile(r"^(?:belief|plan)_step_(\d+)\.csv$")
 
 RUN_COLUMNS = {
@@ -326,6 +326,10 @@ class Run:
                                    required=False)
         self.steps = read_table(path("steps.csv"), RUN_COLUMNS["steps.csv"],
                                 ("step", "num_samples", "replanned"))
+        # Cautious mode: the certified set's area per step (docs/run_directory.md).
+        self.cautious = self.info["planner"].lower() == "cautious"
+        self.certified_area = (read_table(path("steps.csv"), ("certified_area_m2",))["certified_area_m2"]
+                               if self.cautious else None)
         metrics_path = path("metrics.json")
         self.metrics = read_json(metrics_path) if os.path.exists(metrics_path) else None
 
@@ -492,7 +496,9 @@ class Scene:
             Line2D([], [], color="0.55", lw=0.8, label=r"true hazard $g$ (levels)"),
             Line2D([], [], color=TRUE_ALPHA_COLOUR, lw=1.5, ls="--",
                    label=r"$g = \alpha$ (true), $\alpha$ = %g" % info["alpha"]),
-            Line2D([], [], color=BELIEF_ALPHA_COLOUR, lw=1.8, label=r"$r_\beta = \alpha$ (belief)"),
+            Line2D([], [], color=BELIEF_ALPHA_COLOUR, lw=1.8,
+                   label=(r"certified set boundary ($r_\beta = \alpha$)" if self.run.cautious
+                          else r"$r_\beta = \alpha$ (belief)")),
         ]
         if self.has_obstacles:
             handles.append(Patch(facecolor=OBSTACLE_COLOUR, edgecolor="black", label="obstacle"))
@@ -648,7 +654,8 @@ def flatten_metrics(data, prefix=""):
 def draw_summary(run, path):
     info = run.info
     fig = plt.figure(figsize=(10.0, 7.8))
-    grid = fig.add_gridspec(3, 2, width_ratios=[3.0, 1.25], hspace=0.55, wspace=0.08,
+    grid = fig.add_gridspec(3, 2, width_ratios=[3.0, 1.25], hspace=0.55,
+                            wspace=0.2 if run.cautious else 0.08,
                             left=0.08, right=0.98, top=0.9, bottom=0.08)
     ax_hazard = fig.add_subplot(grid[0, 0])
     ax_risk = fig.add_subplot(grid[1, 0])
@@ -692,6 +699,13 @@ def draw_summary(run, path):
                  marker="o" if steps.size <= 60 else None, ms=3,
                  label=r"max $r_\beta$ on current plan")
     ax_risk.axhline(alpha, color=PLAN_COLOUR, ls="--", lw=1.2, label=r"$\alpha$ = %g" % alpha)
+    if run.cautious:
+        # The certified set grows as the robot senses: its area, on its own axis.
+        ax_area = ax_risk.twinx()
+        ax_area.plot(steps, run.certified_area, color="#2ca02c", lw=1.3, label="certified area")
+        ax_area.set_ylabel(r"certified area [m$^2$]", color="#2ca02c")
+        ax_area.set_ylim(0.0, 1.15 * max(float(run.certified_area.max()), 1e-9))
+        ax_area.legend(fontsize=7.5, loc="lower right", framealpha=0.9)
     ax_risk.set_ylabel(r"belief $r_\beta$")
     ax_risk.set_title("Predicted risk of the plan per step", fontsize=10)
     ax_risk.legend(fontsize=7.5, loc="best", framealpha=0.9)

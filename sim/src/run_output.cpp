@@ -271,7 +271,8 @@ void RunRecorder::finish(const EpisodeResult& result) const {
     std::ostream& out = file.stream();
     out << "step,t,planning_time_ms,max_plan_risk,num_samples,replanned,solver_iterations,"
            "tracking_error_m,plan_usable,status,rejected_by,executed_plan_risk,global_search,"
-           "global_search_ms,candidates,candidates_passed,winner\n";
+           "global_search_ms,candidates,candidates_passed,winner,certified_area_m2,"
+           "frontier,frontier_x,frontier_y\n";
     for (const StepRecord& r : result.steps) {
       out << r.step << "," << number(r.state.t) << "," << number(1e3 * r.update.planning_time_s)
           << "," << number(r.max_plan_risk) << "," << r.num_samples << ","
@@ -282,9 +283,16 @@ void RunRecorder::finish(const EpisodeResult& result) const {
       if (r.update.global_search) {
         const GlobalSearchRecord& g = *r.update.global_search;
         out << g.trigger << "," << number(1e3 * g.time_s) << "," << g.candidates << ","
-            << g.passed << "," << g.winner << "\n";
+            << g.passed << "," << g.winner << ",";
       } else {
-        out << ",0,0,0,0\n";
+        out << ",0,0,0,0,";
+      }
+      if (r.update.certified) {  // cautious mode: the certified set and the target planned to
+        const CertifiedSetRecord& c = *r.update.certified;
+        out << number(c.area_m2) << "," << c.kind << "," << number(c.target.x()) << ","
+            << number(c.target.y()) << "\n";
+      } else {
+        out << "0,,0,0\n";
       }
       per_step.push_back(1e3 * r.update.planning_time_s);
     }
