@@ -16,6 +16,7 @@ const char* kindName(FrontierTarget::Kind kind) {
   switch (kind) {
     case FrontierTarget::Kind::kGoal: return "goal";
     case FrontierTarget::Kind::kFrontier: return "frontier";
+    case FrontierTarget::Kind::kDetour: return "detour";
     case FrontierTarget::Kind::kNoProgress: return "no_progress";
   }
   return "?";
@@ -67,91 +68,121 @@ PlanUpdate CautiousPlanner::repair(const RobotState& state, const PlanAcceptor& 
   return planToFrontier(state, accept);
 }
 
+PlanUpdate CautiousPlanner::planToTarget(const RobotState& state, const PlanAcceptor& accept) {
+  const bool to_goal = target_.kind == FrontierTarget::Kind::kGoal;
+  PlanUpdate update = followRoute(state, target_.route, to_goal, 0.0, accept);
+  if (update.plan_usable) return update;
+  // The optimiser's risk factor is a soft penalty and may bend the plan out of the set; the
+  // seed itself runs through certified cells.
+  GlobalPath path;
+  path.waypoints = target_.route;
+  path.waypoints.front() = state.q.head<2>();
+  for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
+    path.length_m += (path.waypoints[i] - path.waypoints[i - 1]).norm();
+  }
+  if (!(path.length_m > 1e-6)) return update;
+  Eigen::VectorXd end_q = goal_q_;
+  if (!to_goal) {  // at rest at the target, the car along the route's last segment
+    end_q = state.q;
+    end_q.head<2>() = path.waypoints.back();
+    if (end_q.size() == 3) {
+      const Eigen::Vector2d tangent = path.waypoints.back() - path.waypoints[path.waypoints.size() - 2];
+      end_q[2] = std::atan2(tangent.y(), tangent.x());
+    }
+  }
+  try {
+    const Trajectory seed = alongPath(state, path, end_q);
+    if (accept(referenceOf(seed, 0, state.t))) {
+      OptimizationResult result;
+      result.trajectory = seed;
+      result.solver.solution_usable = true;
+      adopt(state, std::move(result));
+      update.plan = reference();
+      update.plan_usable = true;
+      update.note = "the route's seed: the optimised plan failed the check";
+    }
+  } catch (const std::invalid_argument&) {
+    // a route whose ends do not fit the state: no plan from it
+  }
+  return update;
+}
+
 PlanUpdate CautiousPlanner::planToFrontier(const RobotState& state, const PlanAcceptor& accept) {
   const auto started = std::chrono::steady_clock::now();
   const Eigen::Vector2d position = state.q.head<2>();
-  target_ = frontierTarget(check_->world(), *check_->risk(), check_->settings().alpha, position,
-                           goal_q_.head<2>(), cautious_.set);
+  // Only at rest: the readings the robot takes while braking may still grow the set.
+  const bool at_rest = state.q_dot.head<2>().norm() <= cautious_.rest_speed_mps;
+  auto findTarget = [&] {
+    target_ = frontierTarget(check_->world(), *check_->risk(), check_->settings().alpha, position,
+                             goal_q_.head<2>(), cautious_.set, exhausted_);
+  };
+  findTarget();
+  if (at_rest && target_.kind == FrontierTarget::Kind::kDetour) {
+    // The robot has sensed here and nothing nearer the goal came of it: here is exhausted.
+    exhausted_.push_back(position);
+    ++detours_;
+    findTarget();
+  }
+  if (!(target_.best_cost_to_go_m >= best_cost_to_go_ - cautious_.set.resolution_m)) {
+    best_cost_to_go_ = target_.best_cost_to_go_m;
+    best_time_ = state.t;
+    detours_ = 0;
+  }
+  const bool stalled =
+      state.t - best_time_ > cautious_.stall_time_s || detours_ > cautious_.max_detours;
+
+  PlanUpdate update;
+  update.plan_usable = false;  // until a plan to a target passes
+  const std::string verdict = "goal not reachable under alpha by what the robot can certify: ";
+  std::string why;  // the verdict's reason, when there is one
+  std::string unreached;  // targets no plan reached
+  if (target_.kind != FrontierTarget::Kind::kNoProgress && !(at_rest && stalled)) {
+    // At rest a target no plan reaches under the check (its forecast may refuse what the grid
+    // certified) is exhausted and the next one tried; moving, the supervisor decides.
+    for (int attempt = 0; attempt < (at_rest ? kTargetsPerDecision : 1); ++attempt) {
+      const std::string where =
+          std::string(target_.kind == FrontierTarget::Kind::kGoal     ? "the goal"
+                      : target_.kind == FrontierTarget::Kind::kDetour ? "a detour frontier point"
+                                                                       : "the frontier") +
+          " at " + formatPoint(target_.target, 2);
+      update = planToTarget(state, accept);
+      if (update.plan_usable) {
+        update.note = "cautious: to " + where + (update.note.rfind("the route's seed", 0) == 0
+                                                     ? " (" + update.note + ")"
+                                                     : "");
+        break;
+      }
+      unreached += (unreached.empty() ? "" : ", ") + where;
+      if (!at_rest || target_.kind == FrontierTarget::Kind::kGoal) break;
+      exhausted_.push_back(target_.target);
+      findTarget();
+      if (target_.kind == FrontierTarget::Kind::kNoProgress) break;
+    }
+  }
+  if (!update.plan_usable) {
+    if (target_.kind == FrontierTarget::Kind::kNoProgress) {
+      why = target_.reason;
+    } else if (stalled) {
+      why = "its certified set came no nearer the goal (" + formatNumber(best_cost_to_go_) +
+            " m to go) in " + formatNumber(state.t - best_time_) + " s and " +
+            std::to_string(detours_) + " detours";
+    } else if (at_rest && ++failed_at_rest_ >= cautious_.failures_at_rest) {
+      why = "no move toward " + unreached + " passes the plan check";
+    }
+    update.note = "cautious: " + (why.empty() ? "no plan to " + unreached + " passed the plan check" : why);
+    if (at_rest && !why.empty()) update.infeasible = verdict + why;
+  } else {
+    failed_at_rest_ = 0;
+  }
   CertifiedSetRecord record;
   record.area_m2 = target_.certified_area_m2;
   record.reachable_area_m2 = target_.reachable_area_m2;
-  record.target = target_.kind == FrontierTarget::Kind::kNoProgress ? position : target_.target;
-  record.target_cost_to_go_m = target_.kind == FrontierTarget::Kind::kNoProgress
-                                   ? target_.robot_cost_to_go_m
-                                   : target_.target_cost_to_go_m;
+  const bool none = target_.kind == FrontierTarget::Kind::kNoProgress;
+  record.target = none ? position : target_.target;
+  record.target_cost_to_go_m = none ? target_.robot_cost_to_go_m : target_.target_cost_to_go_m;
   record.kind = kindName(target_.kind);
-
-  PlanUpdate update;
-  update.replanned = true;
-  update.plan_usable = false;
-  // Only at rest: the readings the robot takes while braking may still grow the set.
-  const bool at_rest = state.q_dot.head<2>().norm() <= cautious_.rest_speed_mps;
-  const std::string verdict = "goal not reachable under alpha by what the robot can certify: ";
-  if (!(target_.robot_cost_to_go_m >= best_cost_to_go_ - cautious_.set.resolution_m)) {
-    best_cost_to_go_ = target_.robot_cost_to_go_m;
-    best_time_ = state.t;
-  }
-  if (target_.kind == FrontierTarget::Kind::kNoProgress) {
-    update.note = "cautious: " + target_.reason;
-    if (at_rest) update.infeasible = verdict + target_.reason;
-  } else if (at_rest && state.t - best_time_ > cautious_.stall_time_s) {
-    update.note = "cautious: no progress toward the goal for " + formatNumber(cautious_.stall_time_s) + " s";
-    update.infeasible = verdict + "for " + formatNumber(cautious_.stall_time_s) +
-                        " s its route to the goal did not get shorter by " +
-                        formatNumber(cautious_.set.resolution_m) + " m";
-  } else {
-    const bool to_goal = target_.kind == FrontierTarget::Kind::kGoal;
-    update = followRoute(state, target_.route, to_goal, 0.0, accept);
-    if (!update.plan_usable) {
-      // The optimiser's risk factor is a soft penalty and may bend the plan out of the set;
-      // the seed itself runs through certified cells.
-      GlobalPath path;
-      path.waypoints = target_.route;
-      path.waypoints.front() = position;
-      for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
-        path.length_m += (path.waypoints[i] - path.waypoints[i - 1]).norm();
-      }
-      Eigen::VectorXd end_q = to_goal ? goal_q_ : state.q;
-      if (!to_goal) {
-        end_q.head<2>() = path.waypoints.back();
-        if (end_q.size() == 3) {
-          const Eigen::Vector2d tangent = path.waypoints.back() - path.waypoints[path.waypoints.size() - 2];
-          end_q[2] = std::atan2(tangent.y(), tangent.x());
-        }
-      }
-      if (path.length_m > 1e-6) {
-        try {
-          const Trajectory seed = alongPath(state, path, end_q);
-          if (accept(referenceOf(seed, 0, state.t))) {
-            OptimizationResult result;
-            result.trajectory = seed;
-            result.solver.solution_usable = true;
-            adopt(state, std::move(result));
-            update.plan = reference();
-            update.plan_usable = true;
-            update.note = "seed";
-          }
-        } catch (const std::invalid_argument& e) {
-          update.note += std::string("; seed: ") + e.what();
-        }
-      }
-    }
-    const std::string where = std::string(to_goal ? "the goal" : "the frontier") + " at " +
-                              formatPoint(target_.target, 2);
-    if (update.plan_usable) {
-      update.note = "cautious: to " + where + (update.note.find("seed") != std::string::npos
-                                                   ? " (the route's seed: the optimised plan failed the check)"
-                                                   : "");
-      failed_at_rest_ = 0;
-    } else {
-      update.note = "cautious: no plan to " + where + " passed the plan check";
-      if (at_rest && ++failed_at_rest_ >= cautious_.failures_at_rest) {
-        update.infeasible = verdict + "no move toward " + where + " passes the plan check";
-      }
-    }
-    update.replanned = true;
-  }
   update.certified = record;
+  update.replanned = true;
   update.planning_time_s = secondsSince(started);
   return update;
 }

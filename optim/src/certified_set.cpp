@@ -147,7 +147,8 @@ CertifiedGrid classifyCells(const World& world, const RiskCost& risk, double alp
 
 FrontierTarget frontierTarget(const World& world, const RiskCost& risk, double alpha,
                               const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
-                              const CertifiedSetSettings& settings) {
+                              const CertifiedSetSettings& settings,
+                              const std::vector<Eigen::Vector2d>& exhausted) {
   if (!robot.allFinite() || !goal.allFinite()) {
     throw std::invalid_argument("certified set: robot and goal positions must be finite");
   }
@@ -176,23 +177,67 @@ FrontierTarget frontierTarget(const World& world, const RiskCost& risk, double a
     out.reason = "known danger or obstacles close every route to the goal";
     return out;
   }
-  int best = robot_cell;
+  auto fresh = [&](int i) {  // not within exhausted_radius_m of an exhausted point
+    const Eigen::Vector2d c = grid.centre(i);
+    for (const Eigen::Vector2d& p : exhausted) {
+      if ((c - p).norm() <= settings.exhausted_radius_m) return false;
+    }
+    return true;
+  };
+  auto better = [&](int i, int than) {
+    return than < 0 || to_goal[i] < to_goal[than] - 1e-9 ||
+           (std::abs(to_goal[i] - to_goal[than]) <= 1e-9 && from_robot[i] < from_robot[than]);
+  };
+  int best = -1;        // least cost-to-go in C, not exhausted
+  int best_any = robot_cell;  // the same, exhausted or not (the set's reach, for progress records)
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(from_robot[i])) continue;
     out.reachable_area_m2 += cell_area;
-    if (to_goal[i] < to_goal[best] - 1e-9 ||
-        (std::abs(to_goal[i] - to_goal[best]) <= 1e-9 && from_robot[i] < from_robot[best])) {
-      best = i;
-    }
+    if (better(i, best_any)) best_any = i;
+    if (fresh(i) && better(i, best)) best = i;
   }
-  out.target_cost_to_go_m = to_goal[best];
+  out.best_cost_to_go_m = to_goal[best_any];
   const bool goal_reachable = std::isfinite(from_robot[goal_cell]);
-  if (!goal_reachable && !(to_goal[best] < out.robot_cost_to_go_m - 0.5 * grid.g.resolution_m)) {
-    out.reason = "no point of the certified set is closer to the goal than the robot (" +
-                 formatNumber(out.robot_cost_to_go_m) + " m to go)";
-    return out;
+  const bool progress =
+      best >= 0 && to_goal[best] < out.robot_cost_to_go_m - 0.5 * grid.g.resolution_m;
+  bool detour = false;
+  if (!goal_reachable && !progress) {
+    // A frontier cell of C not yet sensed: an uncertain neighbour a reading there may certify.
+    const int w = grid.g.width;
+    const int h = grid.g.height;
+    auto growable = [&](int i) {
+      const int ix = i % w;
+      const int iy = i / w;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int jx = ix + dx;
+          const int jy = iy + dy;
+          if ((dx == 0 && dy == 0) || jx < 0 || jy < 0 || jx >= w || jy >= h) continue;
+          const int j = grid.index(jx, jy);
+          if (cells[j] == CellClass::kUncertain && j != robot_cell && std::isfinite(to_goal[j])) {
+            return true;
+          }
+        }
+      }
+      return false;
+    };
+    int chosen = -1;
+    for (int i = 0; i < n; ++i) {
+      // Not the robot's own cell: it senses there at every decision anyway.
+      if (i == robot_cell || !std::isfinite(from_robot[i]) || !growable(i) || !fresh(i)) continue;
+      if (better(i, chosen)) chosen = i;
+    }
+    if (chosen < 0) {
+      out.reason = "no point of the certified set is closer to the goal than the robot (" +
+                   formatNumber(out.robot_cost_to_go_m) +
+                   " m to go), and every frontier point it can reach has been sensed";
+      return out;
+    }
+    best = chosen;
+    detour = true;
   }
   if (goal_reachable) best = goal_cell;
+  out.target_cost_to_go_m = to_goal[best];
   // The route: cell centres from the robot's cell to the target, string-pulled.
   std::vector<Eigen::Vector2d> cellsPath;
   for (int i = best; i != -1; i = parent[i]) cellsPath.push_back(grid.centre(i));
@@ -214,7 +259,9 @@ FrontierTarget frontierTarget(const World& world, const RiskCost& risk, double a
     anchor = next;
   }
   if (out.route.size() == 1) out.route.push_back(out.target);
-  out.kind = goal_reachable ? FrontierTarget::Kind::kGoal : FrontierTarget::Kind::kFrontier;
+  out.kind = goal_reachable ? FrontierTarget::Kind::kGoal
+             : detour       ? FrontierTarget::Kind::kDetour
+                            : FrontierTarget::Kind::kFrontier;
   return out;
 }
 

@@ -11,6 +11,7 @@
 #include "riskplan/core/format.h"
 #include "riskplan/gp/risk_metric.h"
 #include "riskplan/scenario/scenario.h"
+#include "riskplan/scenario/scenario_runner.h"
 #include "riskplan/scenario/text_input.h"
 #include "scenario_limits.h"
 
@@ -530,7 +531,10 @@ std::vector<std::string> scenarioExplanation(const Scenario& s) {
       formatNumber(s.gp.hyperparameters.signal_variance) + ")) " + formatMeasure(prior) +
       (prior > alpha ? ", above alpha: unexplored space counts as unsafe"
                      : ", " + formatMeasure(alpha - prior) + " under alpha: unexplored space "
-                                                             "counts as safe until sensed"));
+                                                             "counts as safe until sensed") +
+      (s.risk.cautious ? "; mode cautious: the robot plans only inside the set it has certified "
+                         "(r_beta <= alpha - " + formatMeasure(cautiousMargin(s)) + ")"
+                       : "; mode optimistic"));
   const RunEstimate e = estimateRun(s);
   lines.push_back("run: " + formatCount(e.steps) + " planning steps over " +
                   formatMeasure(e.mission_time_s) + " s and about " + formatCount(e.gp_samples) +

@@ -112,6 +112,32 @@ TEST(CertifiedSet, TargetIsTheFrontierPointNearestTheGoalAndTheRouteStaysCertifi
   expectRouteCertified(t, *b.risk, robot);
 }
 
+// Exhausted points (frontier points sensed without the set growing toward the goal, or targets
+// no plan reached) are not targets again: the next target is another frontier point, and when
+// every one is exhausted the verdict is no progress.
+TEST(CertifiedSet, ExhaustedPointsAreSkippedUntilNoFrontierIsLeft) {
+  const World world = makeTestWorld();
+  const Belief b = cautiousBelief();
+  const Eigen::Vector2d robot(3, 1);
+  addLine(b.gp.get(), Eigen::Vector2d(1, 1), robot, 0.0);
+  const Eigen::Vector2d goal(7, 1);
+  const FrontierTarget first = frontierTarget(world, *b.risk, kAlpha, robot, goal, settings());
+  ASSERT_EQ(first.kind, FrontierTarget::Kind::kFrontier);
+  const FrontierTarget second =
+      frontierTarget(world, *b.risk, kAlpha, robot, goal, settings(), {first.target});
+  ASSERT_NE(second.kind, FrontierTarget::Kind::kNoProgress) << second.reason;
+  EXPECT_GT((second.target - first.target).norm(), settings().exhausted_radius_m);
+  EXPECT_GE(second.target_cost_to_go_m, first.target_cost_to_go_m);
+  expectRouteCertified(second, *b.risk, robot);
+  std::vector<Eigen::Vector2d> everywhere;
+  for (double x = 0.1; x < 8.0; x += 0.2) {
+    for (double y = 0.1; y < 8.0; y += 0.2) everywhere.emplace_back(x, y);
+  }
+  const FrontierTarget none = frontierTarget(world, *b.risk, kAlpha, robot, goal, settings(), everywhere);
+  EXPECT_EQ(none.kind, FrontierTarget::Kind::kNoProgress);
+  EXPECT_NE(none.reason.find("every frontier point"), std::string::npos) << none.reason;
+}
+
 TEST(CertifiedSet, TheGoalInsideTheSetIsTheTarget) {
   const World world = makeTestWorld();
   const Belief b = cautiousBelief();

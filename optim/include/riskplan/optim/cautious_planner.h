@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <limits>
 #include <memory>
+#include <vector>
 
 #include "riskplan/optim/certified_set.h"
 #include "riskplan/optim/igpmp2_planner.h"
@@ -31,10 +32,11 @@ struct CautiousPlannerSettings {
   double rest_speed_mps = 0.1;
   // The verdict also comes when, at rest, this many decisions in a row found no plan to the
   // target that passes the plan check (the set and the check's forecast disagree: the robot
-  // cannot certify a move), or when the robot's cost-to-go has not fallen by a cell for
-  // stall_time_s.
+  // cannot certify a move), when the certified set's least cost-to-go has not fallen by a cell
+  // for stall_time_s, or after max_detours detours without it falling.
   int failures_at_rest = 2;
-  double stall_time_s = 10.0;
+  double stall_time_s = 20.0;
+  int max_detours = 8;
 };
 
 class CautiousPlanner : public IncrementalGpmp2Planner {
@@ -58,14 +60,24 @@ class CautiousPlanner : public IncrementalGpmp2Planner {
   // The target on today's belief and a plan to it that accept passes (adopted), or an
   // unusable update (with the verdict when no target reduces the cost-to-go at rest).
   PlanUpdate planToFrontier(const RobotState& state, const PlanAcceptor& accept);
+  // A plan to target_ (optimised, else the route's seed) that accept passes, adopted; or the
+  // unusable update of followRoute.
+  PlanUpdate planToTarget(const RobotState& state, const PlanAcceptor& accept);
+  // Targets tried at one decision at rest before it counts as a failed one.
+  static constexpr int kTargetsPerDecision = 3;
   PlanAcceptor checkFrom(const RobotState& state) const;
 
   CautiousPlannerSettings cautious_;
   std::shared_ptr<const PlanCheck> check_;
   FrontierTarget target_;
   int failed_at_rest_ = 0;            // consecutive decisions at rest without a passing plan
-  double best_cost_to_go_ = std::numeric_limits<double>::infinity();  // the robot's, m
-  double best_time_ = 0.0;            // when it last fell by a cell
+  // The least cost-to-go of the certified set so far (m), when it last fell by a cell, and the
+  // detours since.
+  double best_cost_to_go_ = std::numeric_limits<double>::infinity();
+  double best_time_ = 0.0;
+  int detours_ = 0;
+  // Frontier points the robot sensed at rest without the set growing toward the goal.
+  std::vector<Eigen::Vector2d> exhausted_;
 };
 
 }  // namespace riskplan

@@ -18,13 +18,21 @@
 // danger, 8-connected, no corner cutting, edge cost = distance: the length of the shortest
 // route to the goal that sampling could still open — through unexplored space.
 //
-// Target. Among the certified cells connected to the robot's cell through certified cells (the
-// robot's own cell counts as certified: it stands where it has sensed), the one with the least
-// cost-to-go, ties to the nearer to the robot. It is the goal itself when the goal's cell is
-// among them. The route there runs through those cells only (Dijkstra from the robot, then
-// greedy string pulling that keeps every sample, every res/4, in such a cell).
-// No progress: the best target's cost-to-go is not below the robot's own cell's by half a
-// cell, or the goal has no cost-to-go at all (known danger or obstacles close every route).
+// Target. C = the certified cells connected to the robot's cell through certified cells (the
+// robot's own cell counts as certified: it stands where it has sensed).
+//   1. the goal, when the goal's cell is in C;
+//   2. else the cell of C with the least cost-to-go (ties: nearer the robot) that is farther
+//      than exhausted_radius_m from every exhausted point, when that is below the robot's own
+//      by half a cell — progress toward the goal;
+//   3. else a detour: the frontier cell of C (one with an uncertain 8-neighbour of finite
+//      cost-to-go, where a reading may grow the set) of least cost-to-go that is farther than
+//      exhausted_radius_m from every exhausted point (frontier points already sensed without
+//      the set growing toward the goal from there, or targets no plan could reach under the
+//      plan check; the caller keeps that list).
+// The route there runs through C only (Dijkstra from the robot, then greedy string pulling
+// that keeps every sample, every res/4, in C).
+// No progress: none of the three exists — every frontier point the robot can reach has been
+// sensed — or the goal has no cost-to-go at all (known danger or obstacles close every route).
 // Thread safety: a call holds no state.
 
 #include <Eigen/Core>
@@ -41,6 +49,7 @@ struct CertifiedSetSettings {
   double resolution_m = 0.25;
   double clearance_m = 0.3;  // robot radius + margin, m
   double margin = 0.0;       // δ ≥ 0: certified means r_β ≤ α − δ
+  double exhausted_radius_m = 0.3;  // detour targets keep this far from exhausted points
 };
 
 // Cells beyond this many length scales from every sample are classified by the prior.
@@ -52,13 +61,15 @@ struct FrontierTarget {
   enum class Kind {
     kGoal,        // the goal is in the robot's certified component: route ends at the goal
     kFrontier,    // route ends at the certified cell nearest the goal by cost-to-go
-    kNoProgress,  // no certified point reduces the cost-to-go (reason says why)
+    kDetour,      // none is nearer than the robot: route ends at an unexhausted frontier cell
+    kNoProgress,  // no target at all (reason says why)
   };
   Kind kind = Kind::kNoProgress;
   std::vector<Eigen::Vector2d> route;  // robot position, string-pulled cell centres, target
   Eigen::Vector2d target = Eigen::Vector2d::Zero();
   double target_cost_to_go_m = std::numeric_limits<double>::infinity();
   double robot_cost_to_go_m = std::numeric_limits<double>::infinity();
+  double best_cost_to_go_m = std::numeric_limits<double>::infinity();  // least over C
   double certified_area_m2 = 0.0;  // all certified cells
   double reachable_area_m2 = 0.0;  // those connected to the robot
   std::string reason;              // for kNoProgress
@@ -79,6 +90,7 @@ CertifiedGrid classifyCells(const World& world, const RiskCost& risk, double alp
                             const CertifiedSetSettings& settings);
 FrontierTarget frontierTarget(const World& world, const RiskCost& risk, double alpha,
                               const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
-                              const CertifiedSetSettings& settings);
+                              const CertifiedSetSettings& settings,
+                              const std::vector<Eigen::Vector2d>& exhausted = {});
 
 }  // namespace riskplan
