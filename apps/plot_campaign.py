@@ -11,7 +11,8 @@ INPUTS (docs/campaigns.md describes every column)
   DIR/campaign.json  "name", "alpha", "variants": [{"name", "planner", "setting"}, ...],
                      "oracle": name of the oracle variant or ""
   DIR/episodes.csv   one row per (episode, variant); used: episode, variant, error,
-                     max_true_hazard, path_length_ratio (empty when undefined)
+                     max_true_hazard, path_length_ratio (empty when undefined),
+                     goal_reached
   DIR/steps.csv      one row per step; used: variant, replanned, num_samples,
                      planning_time_ms
 
@@ -24,6 +25,10 @@ OUTPUTS (in FIGDIR, default DIR/figures; file names prefixed with NAME_ when --p
                                samples they were made with, per variant (log scale): median
                                and quartiles per bin of samples; the oracle's single plan is
                                left out
+  safety_vs_length.png         the trade-off, one point per variant: the share of episodes
+                               with max g > α (95 % Wilson interval) against the median path
+                               length / the oracle's, the goal share in the legend; only
+                               with an oracle
 Figures are deterministic apart from the timing data they show: no timestamps, no Software
 tag in the PNGs.
 """
@@ -124,14 +129,16 @@ class Campaign:
 
         path = os.path.join(directory, "episodes.csv")
         rows = read_csv(path, ("episode", "variant", "error", "max_true_hazard",
-                               "path_length_ratio"))
+                               "path_length_ratio", "goal_reached"))
         self.max_hazard = {v: [] for v in self.variants}
         self.ratio = {v: [] for v in self.variants}
+        self.goals = {v: 0 for v in self.variants}
         for line, row in enumerate(rows, start=2):
             variant = row["variant"]
             if variant not in self.max_hazard or row["error"]:
                 continue
             self.max_hazard[variant].append(number(row, "max_true_hazard", path, line))
+            self.goals[variant] += 1 if row["goal_reached"] in ("1", "true") else 0
             ratio = number(row, "path_length_ratio", path, line)
             if math.isfinite(ratio):
                 self.ratio[variant].append(ratio)
@@ -201,6 +208,47 @@ def plot_ratio(campaign, path):
     ax.set_title("%s: path length relative to the oracle (both reached the goal)" %
                  campaign.name, fontsize=10)
     ax.legend(loc="upper right", fontsize=8, frameon=False)
+    fig.tight_layout()
+    save_png(fig, path)
+    plt.close(fig)
+
+
+def wilson(successes, trials, z=1.96):
+    """95 % Wilson score interval of a proportion, as (low, high)."""
+    if trials == 0:
+        return 0.0, 1.0
+    p = successes / trials
+    denominator = 1.0 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denominator
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def plot_tradeoff(campaign, path):
+    """Safety against length: where each variant sits on the trade-off."""
+    variants = [v for v in campaign.variants if v != campaign.oracle]
+    fig, ax = plt.subplots(figsize=(6.4, 5.0))
+    for v in variants:
+        runs = len(campaign.max_hazard[v])
+        if runs == 0 or not campaign.ratio[v]:
+            continue
+        above = sum(1 for g in campaign.max_hazard[v] if g > campaign.alpha)
+        low, high = wilson(above, runs)
+        x = float(np.median(campaign.ratio[v]))
+        y = 100.0 * above / runs
+        c = colour(campaign, campaign.variants.index(v))
+        ax.errorbar([x], [y], yerr=[[y - 100.0 * low], [100.0 * high - y]], fmt="o", color=c,
+                    capsize=3, markersize=6,
+                    label="%s (goal %d %%)" % (v, round(100.0 * campaign.goals[v] / runs)))
+    ax.set_xlabel("median path length / oracle's (episodes both reached the goal)")
+    ax.set_ylabel("episodes with max g > α [%]")
+    ax.set_ylim(bottom=-1.0)
+    ax.set_title("%s: exposure against length (95 %% Wilson intervals)" % campaign.name,
+                 fontsize=10)
+    ax.grid(color="0.9")
+    # Points of similar variants overlap: a legend below names them all.
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=7.5,
+              frameon=False)
     fig.tight_layout()
     save_png(fig, path)
     plt.close(fig)
@@ -278,6 +326,8 @@ def main(argv=None):
     if campaign.oracle:
         jobs.append(("path_length_ratio.png", plot_ratio))
     jobs.append(("planning_time_vs_samples.png", plot_timing))
+    if campaign.oracle:
+        jobs.append(("safety_vs_length.png", plot_tradeoff))
     for name, plot in jobs:
         path = os.path.join(out, prefix + name)
         plot(campaign, path)

@@ -87,9 +87,13 @@ std::string metricName(RiskMetricKind kind) {
 std::string variantSetting(const CampaignConfig& config, std::size_t v) {
   const Scenario s = variantScenario(config, config.base, v);
   const RiskCostParameters& c = s.risk.cost;
+  // The mode and the belief's prior s_f² are part of the setting: cautious and optimistic
+  // variants differ in both.
   const std::string risk =
       metricName(c.metric) +
-      (c.metric == RiskMetricKind::kExpectation ? "" : " β=" + shortNumber(c.beta));
+      (c.metric == RiskMetricKind::kExpectation ? "" : " β=" + shortNumber(c.beta)) +
+      (s.risk.cautious ? ", cautious" : "") + ", s_f²=" +
+      shortNumber(s.gp.hyperparameters.signal_variance);
   switch (config.variants[v].kind) {
     case VariantKind::kOracle:
       return "batch plan on the true g, no replanning";
