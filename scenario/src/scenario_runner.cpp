@@ -58,6 +58,7 @@ std::unique_ptr<OnlinePlanner> makeCautious(const Scenario& s, const ScenarioSet
   settings.local = igpmp2Settings(s, setup, true, overrides);
   settings.set.resolution_m = cautiousResolution(s);
   settings.set.margin = cautiousMargin(s);
+  settings.goal_turn_radius_m = 0.5 * s.goal_tolerance;
   return std::make_unique<CautiousPlanner>(setup.world, setup.robot, settings, setup.planning_risk,
                                            toConfiguration(s.goal, setup.robot.type()), setup.check);
 }

@@ -37,7 +37,14 @@ struct CautiousPlannerSettings {
   int failures_at_rest = 2;
   double stall_time_s = 20.0;
   int max_detours = 8;
+  // Car: within this distance of the goal it only turns on the spot to the goal heading (the
+  // episode's goal tolerance is twice this by default).
+  double goal_turn_radius_m = 0.125;
 };
+
+// At rest: a turn on the spot from at's pose to heading (the shorter way round) at rate rad/s,
+// sampled every ≤ 0.05 s from at.t; positions fixed, planar velocity zero.
+std::vector<ReferenceSample> pivotReference(const ReferenceSample& at, double heading, double rate);
 
 class CautiousPlanner : public IncrementalGpmp2Planner {
  public:
@@ -65,12 +72,16 @@ class CautiousPlanner : public IncrementalGpmp2Planner {
   PlanUpdate planToTarget(const RobotState& state, const PlanAcceptor& accept);
   // Targets tried at one decision at rest before it counts as a failed one.
   static constexpr int kTargetsPerDecision = 3;
+  // A car at rest turns on the spot first when the route leaves at more than this to its heading.
+  static constexpr double kPivotAboveRad = 0.3;
   PlanAcceptor checkFrom(const RobotState& state) const;
 
   CautiousPlannerSettings cautious_;
   std::shared_ptr<const PlanCheck> check_;
   FrontierTarget target_;
   int failed_at_rest_ = 0;            // consecutive decisions at rest without a passing plan
+  double last_failure_t_ = -std::numeric_limits<double>::infinity();  // the last one's time
+  int countFailureAt(double t);       // counts a failed decision at time t once; the count
   // The least cost-to-go of the certified set so far (m), when it last fell by a cell, and the
   // detours since.
   double best_cost_to_go_ = std::numeric_limits<double>::infinity();
@@ -78,6 +89,8 @@ class CautiousPlanner : public IncrementalGpmp2Planner {
   int detours_ = 0;
   // Frontier points the robot sensed at rest without the set growing toward the goal.
   std::vector<Eigen::Vector2d> exhausted_;
+  std::vector<ReferenceSample> proposed_;  // the last plan adopted, pivots included
+  CertifiedSetRecord last_record_;         // the set at the last decision
 };
 
 }  // namespace riskplan
