@@ -1,6 +1,7 @@
 // From a checked Scenario to what runs: the world (map or rasterised primitives and its SDF),
 // the robot, configurations, the start/goal clearance check and the prior risk.
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -44,6 +45,13 @@ void checkPose(const Scenario& scenario, const World& world, const RobotModel& r
 double priorRisk(const Scenario& s) {
   return RiskMetric(s.risk.cost.metric, s.risk.cost.beta)
       .value(0.0, std::sqrt(s.gp.hyperparameters.signal_variance));
+}
+
+double cautiousResolution(const Scenario& s) { return 0.1 * s.gp.hyperparameters.length_scale; }
+
+double cautiousMargin(const Scenario& s) {
+  const RiskMetric metric(s.risk.cost.metric, s.risk.cost.beta);
+  return std::min(metric.coefficient() * std::sqrt(s.sensor.noise_variance), 0.05 * s.risk.cost.alpha);
 }
 
 World buildWorld(const Scenario& scenario) {

@@ -11,7 +11,6 @@
 #include "riskplan/core/format.h"
 #include "riskplan/gp/risk_metric.h"
 #include "riskplan/scenario/scenario.h"
-#include "riskplan/scenario/scenario_runner.h"
 #include "riskplan/scenario/text_input.h"
 #include "scenario_limits.h"
 

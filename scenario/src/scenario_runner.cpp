@@ -165,13 +165,6 @@ double alphaPlan(const Scenario& s) {
   return prior < alpha ? alpha - kAlphaPlanMarginFraction * (alpha - prior) : alpha;
 }
 
-double cautiousResolution(const Scenario& s) { return 0.1 * s.gp.hyperparameters.length_scale; }
-
-double cautiousMargin(const Scenario& s) {
-  const RiskMetric metric(s.risk.cost.metric, s.risk.cost.beta);
-  return std::min(metric.coefficient() * std::sqrt(s.sensor.noise_variance), 0.05 * s.risk.cost.alpha);
-}
-
 PlanCheckSettings planCheckSettings(const Scenario& s) {
   PlanCheckSettings c;
   c.alpha = s.risk.cost.alpha;

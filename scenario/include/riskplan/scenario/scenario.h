@@ -227,6 +227,13 @@ std::vector<std::string> scenarioWarnings(const Scenario& scenario);
 // r_β of the GP prior N(0, s_f²): the risk the belief assigns to unexplored space.
 double priorRisk(const Scenario& scenario);
 
+// Cautious mode's certified-set grid: a tenth of the GP length scale (about one reading the
+// certified radius can be as small as 0.3 ℓ, so coarser cells leave the robot's own cell
+// alone in its set), and its margin δ = min(c_β σ_n, 0.05 α) below α — the r_β a reading's own
+// noise leaves at a sensed point, capped so a noisy sensor does not shrink the set to nothing.
+double cautiousResolution(const Scenario& scenario);
+double cautiousMargin(const Scenario& scenario);
+
 // What the file amounts to, for `riskplan validate --explain`: one line each for the world and
 // its grid, every hazard source's peak (its centre moved by orbit_radius at its phase — the
 // centre is not where the peak is), the prior risk of unexplored space against α, and the

@@ -53,12 +53,6 @@ double nominalSpeed(const Scenario& scenario);
 // risk.alpha_plan, else α − 0.1·(α − priorRisk) (α when the prior is above α); 0.1 by
 // measurement on the shipped scenarios (0.5 made corridor ride its gap exit at g 31 > α).
 double alphaPlan(const Scenario& scenario);
-// Cautious mode's certified-set grid: a tenth of the GP length scale (about one reading the
-// certified radius can be as small as 0.3 ℓ, so coarser cells leave the robot's own cell
-// alone in its set), and its margin δ = min(c_β σ_n, 0.05 α) below α — the r_β a reading's own
-// noise leaves at a sensed point, capped so a noisy sensor does not shrink the set to nothing.
-double cautiousResolution(const Scenario& scenario);
-double cautiousMargin(const Scenario& scenario);
 
 // Loads nothing: takes a checked scenario (loadScenario + validateScenario) and builds its run.
 ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& overrides = {});
