@@ -34,6 +34,10 @@ int fromEnvironment(const char* name, int fallback) {
   return text ? std::max(1, std::atoi(text)) : fallback;
 }
 
+// The sanitizer build (.ci/run sets RISKPLAN_SANITIZED) runs 5-10x slower; there the episodes
+// check memory and UB, not the statistics, so fewer of them are run.
+bool sanitized() { return std::getenv("RISKPLAN_SANITIZED") != nullptr; }
+
 struct Tally {
   int episodes = 0;
   int above_alpha = 0;
@@ -64,8 +68,9 @@ struct Tally {
 // exceedances, fewer goals (docs/results.md has all 200).
 TEST(CautiousMode, PriorDrawnHazardsStayUnderAlphaAtTheRiskLevel) {
   const CampaignConfig config = shippedCampaign("prior_point");
-  const int episodes = fromEnvironment("RISKPLAN_CAUTIOUS_EPISODES", 200);
-  const int compared = std::min(episodes, fromEnvironment("RISKPLAN_OPTIMISTIC_EPISODES", 10));
+  const int episodes = fromEnvironment("RISKPLAN_CAUTIOUS_EPISODES", sanitized() ? 10 : 200);
+  const int compared =
+      std::min(episodes, fromEnvironment("RISKPLAN_OPTIMISTIC_EPISODES", sanitized() ? 1 : 10));
   const std::size_t cautious_variant = variantIndex(config, "cautious");
   const std::size_t optimistic_variant = variantIndex(config, "optimistic");
   std::vector<int> indices(episodes);
