@@ -44,6 +44,13 @@ CautiousPlanner::CautiousPlanner(std::shared_ptr<const World> world, RobotModel 
       std::max(cautious_.set.clearance_m, robot.boundingRadius() + 0.5 * cautious_.set.resolution_m);
 }
 
+bool CautiousPlanner::atRest(const RobotState& state) const {
+  return state.q_dot.head<2>().norm() <= cautious_.rest_speed_mps;
+}
+
+// Turns on the spot run at 80 % of the plan check's turn-rate limit.
+double CautiousPlanner::pivotRate() const { return 0.8 * check_->settings().max_turn_rate_radps; }
+
 PlanAcceptor CautiousPlanner::checkFrom(const RobotState& state) const {
   const double decision = state.t + intervalDuration();
   return [this, t = state.t, decision](const std::vector<ReferenceSample>& plan) {
@@ -111,13 +118,13 @@ PlanUpdate CautiousPlanner::planToTarget(const RobotState& state, const PlanAcce
   PlanUpdate update;
   update.replanned = true;
   update.plan_usable = false;
-  if (to_goal && goal_q_.size() == 3 && state.q_dot.head<2>().norm() <= cautious_.rest_speed_mps &&
+  if (to_goal && goal_q_.size() == 3 && atRest(state) &&
       (state.q.head<2>() - goal_q_.head<2>()).norm() <= cautious_.goal_turn_radius_m) {
     // At the goal but not along its heading: turn on the spot (the trajectory is not replaced;
     // the supervisor decides again when the turn is done).
     std::vector<ReferenceSample> turn =
         pivotReference({state.t, state.q, state.q_dot}, goal_q_[2],
-                       0.8 * check_->settings().max_turn_rate_radps);
+                       pivotRate());
     if (turn.size() >= 2 && accept(turn)) {
       proposed_ = turn;
       update.plan = std::move(turn);
@@ -150,13 +157,13 @@ PlanUpdate CautiousPlanner::planToTarget(const RobotState& state, const PlanAcce
   }
   // A car at rest facing away from the route first turns on the spot (a unicycle can): the
   // certified set about a few readings is a few decimetres wide, too small to turn in while
-  // driving within the slip limit. The pivot runs at 80 % of the turn-rate limit.
+  // driving within the slip limit.
   RobotState from = state;
   std::vector<ReferenceSample> pivot;
-  if (state.q.size() == 3 && state.q_dot.head<2>().norm() <= cautious_.rest_speed_mps) {
+  if (state.q.size() == 3 && atRest(state)) {
     const Eigen::Vector2d first = path.waypoints[1] - path.waypoints[0];
     const double turn = std::remainder(std::atan2(first.y(), first.x()) - state.q[2], kTwoPi);
-    const double rate = 0.8 * check_->settings().max_turn_rate_radps;
+    const double rate = pivotRate();
     if (std::abs(turn) > kPivotAboveRad && rate > 0.0) {
       pivot = pivotReference({state.t, state.q, Eigen::VectorXd::Zero(3)}, state.q[2] + turn, rate);
       from.t = pivot.back().t;
@@ -172,7 +179,7 @@ PlanUpdate CautiousPlanner::planToTarget(const RobotState& state, const PlanAcce
     plan.insert(plan.end(), drive.begin() + (pivot.empty() ? 0 : 1), drive.end());
     if (to_goal && goal_q_.size() == 3) {
       const std::vector<ReferenceSample> turn =
-          pivotReference(plan.back(), goal_q_[2], 0.8 * check_->settings().max_turn_rate_radps);
+          pivotReference(plan.back(), goal_q_[2], pivotRate());
       plan.insert(plan.end(), turn.begin() + 1, turn.end());
     }
     return plan;
@@ -209,10 +216,12 @@ PlanUpdate CautiousPlanner::planToFrontier(const RobotState& state, const PlanAc
   const auto started = std::chrono::steady_clock::now();
   const Eigen::Vector2d position = state.q.head<2>();
   // Only at rest: the readings the robot takes while braking may still grow the set.
-  const bool at_rest = state.q_dot.head<2>().norm() <= cautious_.rest_speed_mps;
+  const bool at_rest = atRest(state);
+  // The belief does not change within a decision: classify once, re-target per exhausted point.
+  const CertifiedGrid cells =
+      classifyCells(check_->world(), *check_->risk(), check_->settings().alpha, cautious_.set);
   auto findTarget = [&] {
-    target_ = frontierTarget(check_->world(), *check_->risk(), check_->settings().alpha, position,
-                             goal_q_.head<2>(), cautious_.set, exhausted_);
+    target_ = frontierTarget(cells, position, goal_q_.head<2>(), cautious_.set, exhausted_);
   };
   findTarget();
   if (at_rest && target_.kind == FrontierTarget::Kind::kDetour) {

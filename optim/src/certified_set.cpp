@@ -152,7 +152,17 @@ FrontierTarget frontierTarget(const World& world, const RiskCost& risk, double a
   if (!robot.allFinite() || !goal.allFinite()) {
     throw std::invalid_argument("certified set: robot and goal positions must be finite");
   }
-  const Grid grid{classifyCells(world, risk, alpha, settings)};
+  return frontierTarget(classifyCells(world, risk, alpha, settings), robot, goal, settings,
+                        exhausted);
+}
+
+FrontierTarget frontierTarget(const CertifiedGrid& classified, const Eigen::Vector2d& robot,
+                              const Eigen::Vector2d& goal, const CertifiedSetSettings& settings,
+                              const std::vector<Eigen::Vector2d>& exhausted) {
+  if (!robot.allFinite() || !goal.allFinite()) {
+    throw std::invalid_argument("certified set: robot and goal positions must be finite");
+  }
+  const Grid grid{classified};
   const std::vector<CellClass>& cells = grid.g.cells;
   const int n = static_cast<int>(cells.size());
   const double cell_area = grid.g.resolution_m * grid.g.resolution_m;

@@ -75,6 +75,8 @@ class CautiousPlanner : public IncrementalGpmp2Planner {
   // A car at rest turns on the spot first when the route leaves at more than this to its heading.
   static constexpr double kPivotAboveRad = 0.3;
   PlanAcceptor checkFrom(const RobotState& state) const;
+  bool atRest(const RobotState& state) const;  // planar speed ≤ rest_speed_mps
+  double pivotRate() const;                    // rad/s of a turn on the spot
 
   CautiousPlannerSettings cautious_;
   std::shared_ptr<const PlanCheck> check_;

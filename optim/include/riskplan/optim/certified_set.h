@@ -92,5 +92,10 @@ FrontierTarget frontierTarget(const World& world, const RiskCost& risk, double a
                               const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
                               const CertifiedSetSettings& settings,
                               const std::vector<Eigen::Vector2d>& exhausted = {});
+// The same on cells already classified (the belief unchanged): the target depends on the
+// exhausted points, the classes do not, so a caller trying several targets classifies once.
+FrontierTarget frontierTarget(const CertifiedGrid& classified, const Eigen::Vector2d& robot,
+                              const Eigen::Vector2d& goal, const CertifiedSetSettings& settings,
+                              const std::vector<Eigen::Vector2d>& exhausted = {});
 
 }  // namespace riskplan
