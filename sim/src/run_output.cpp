@@ -10,6 +10,8 @@
 #include <system_error>
 
 #include "riskplan/core/format.h"
+#include "riskplan/gp/gaussian_process.h"
+#include "riskplan/gp/risk_metric.h"
 #include "riskplan/sim/interrupt.h"
 
 namespace riskplan {
@@ -76,6 +78,15 @@ void writeText(const fs::path& root, const std::string& relative, const std::str
 // 9 significant digits keep the CSVs exact enough to replot, and identical text for identical
 // doubles.
 std::string number(double v) { return formatSignificant(v, 9); }
+
+// The GP mean and σ grids of every step are rounded to 1e-4 hazard units, far below any
+// sensor noise, so that cells far from the data (μ ~ 1e-12) print as "0" and fields/ stays
+// near twice, not three times, the size of the belief grids alone.
+constexpr double kGpFieldResolution = 1e-4;  // hazard units
+std::string gpFieldNumber(double v) {
+  const double rounded = std::round(v / kGpFieldResolution) * kGpFieldResolution;
+  return number(rounded == 0.0 ? 0.0 : rounded);  // no "-0"
+}
 
 nlohmann::json vectorJson(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();
@@ -194,16 +205,30 @@ RunRecorder::RunRecorder(std::string out_dir, RunDescription description, const 
 void RunRecorder::recordStep(const StepRecord& record, const RiskCost& belief) {
   const fs::path root(out_dir_);
   {
-    AtomicFile file(root, "fields/" + stepName("belief", record.step));
-    std::ostream& out = file.stream();
+    // One posterior per cell gives all three grids: r_β = μ + c_β σ exactly as belief.risk(p)
+    // computes it (so the belief file is unchanged), and μ and σ beside it.
+    AtomicFile risk_file(root, "fields/" + stepName("belief", record.step));
+    AtomicFile mean_file(root, "fields/" + stepName("mean", record.step));
+    AtomicFile sigma_file(root, "fields/" + stepName("sigma", record.step));
+    std::ostream& risk_out = risk_file.stream();
+    std::ostream& mean_out = mean_file.stream();
+    std::ostream& sigma_out = sigma_file.stream();
+    const GaussianProcess& gp = *belief.gpHandle();
+    const RiskMetric& metric = belief.metric();
     const double dx = description_.field_resolution;
     for (int j = 0; j < ny_; ++j) {
       for (int i = 0; i < nx_; ++i) {
         const Eigen::Vector2d p = grid_origin_ + dx * Eigen::Vector2d(i, j);
-        out << number(belief.risk(p)) << (i + 1 < nx_ ? "," : "\n");
+        const GpPrediction prediction = gp.predict(p, false);
+        const char* sep = i + 1 < nx_ ? "," : "\n";
+        risk_out << number(metric.value(prediction.mean, prediction.stddev)) << sep;
+        mean_out << gpFieldNumber(prediction.mean) << sep;
+        sigma_out << gpFieldNumber(prediction.stddev) << sep;
       }
     }
-    file.commit();
+    risk_file.commit();
+    mean_file.commit();
+    sigma_file.commit();
   }
   if (record.step == 0 || record.update.replanned) {
     // What the robot follows after this step (the supervisor's choice), not the proposal.
@@ -272,8 +297,10 @@ void RunRecorder::finish(const EpisodeResult& result) const {
     out << "step,t,planning_time_ms,max_plan_risk,num_samples,replanned,solver_iterations,"
            "tracking_error_m,plan_usable,status,rejected_by,executed_plan_risk,global_search,"
            "global_search_ms,candidates,candidates_passed,winner,certified_area_m2,"
-           "frontier,frontier_x,frontier_y\n";
+           "frontier,frontier_x,frontier_y,triggered,trigger_count\n";
+    int trigger_count = 0;  // BIT*'s event triggers so far, this step's included
     for (const StepRecord& r : result.steps) {
+      if (r.update.replan_trigger) ++trigger_count;
       out << r.step << "," << number(r.state.t) << "," << number(1e3 * r.update.planning_time_s)
           << "," << number(r.max_plan_risk) << "," << r.num_samples << ","
           << (r.update.replanned ? 1 : 0) << "," << r.update.solver_iterations << ","
@@ -290,10 +317,11 @@ void RunRecorder::finish(const EpisodeResult& result) const {
       if (r.update.certified) {  // cautious mode: the certified set and the target planned to
         const CertifiedSetRecord& c = *r.update.certified;
         out << number(c.area_m2) << "," << c.kind << "," << number(c.target.x()) << ","
-            << number(c.target.y()) << "\n";
+            << number(c.target.y()) << ",";
       } else {
-        out << "0,,0,0\n";
+        out << "0,,0,0,";
       }
+      out << (r.update.replan_trigger ? 1 : 0) << "," << trigger_count << "\n";
       per_step.push_back(1e3 * r.update.planning_time_s);
     }
     file.commit();

@@ -1,6 +1,7 @@
 #pragma once
 // Writes a run directory in the format docs/run_directory.md specifies (the contract
-// apps/plot_run.py reads): fields on a grid, the executed path, every plan, GP samples, triggers, per-step
+// apps/plot_run.py reads): fields on a grid (the truth, the SDF, and per step the belief r_β
+// with the GP's μ and σ), the executed path, every plan, GP samples, triggers, per-step
 // records, run.json, metrics.json (deterministic values only) and timing.json (wall times).
 
 #include <Eigen/Core>
@@ -55,7 +56,8 @@ class RunRecorder {
               const HazardField& hazard);
 
   // Call from the episode progress callback: writes the belief grid (r_β of the GP as it is
-  // now) and the plan if the step replanned.
+  // now) with the GP's mean and σ grids beside it (fields/mean_step_NNNN.csv,
+  // fields/sigma_step_NNNN.csv; r_β = μ + c_β σ), and the plan if the step replanned.
   void recordStep(const StepRecord& record, const RiskCost& belief);
 
   // Everything else, once the episode is over.
