@@ -54,65 +54,7 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr int kMaxCampaignEpisodes = 1000000;  // as the campaign file's episodes
-const char* const kEpisodesFile = "episodes.csv";
-const char* const kStepsFile = "steps.csv";
-const char* const kMetaFile = "campaign.json";
-const char* const kConfigCopy = "campaign.yaml";
-const char* const kSummaryMd = "summary.md";
-const char* const kSummaryCsv = "summary.csv";
-const char* const kFigures = "figures";
-const char* const kLockFile = "campaign.lock";
-// Figures the plotter wrote, one relative path a line; --force removes these and nothing
-// else of figures/.
-const char* const kFigureManifest = "figures_manifest.txt";
-
-// An exclusive flock on out_dir/campaign.lock for as long as the object lives: a second
-// campaign on the same directory is refused instead of running every episode twice.
-class DirectoryLock {
- public:
-  explicit DirectoryLock(const fs::path& dir) {
-    const fs::path path = dir / kLockFile;
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) {
-      throw CampaignDirectoryError("cannot open " + path.string() + ": " + std::strerror(errno));
-    }
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      fd_ = -1;
-      throw CampaignDirectoryError("another campaign is running in " + dir.string() +
-                                   " (it holds " + kLockFile + "); wait for it to finish");
-    }
-  }
-  DirectoryLock(const DirectoryLock&) = delete;
-  DirectoryLock& operator=(const DirectoryLock&) = delete;
-  ~DirectoryLock() {
-    if (fd_ >= 0) ::close(fd_);  // releases the lock
-  }
-
- private:
-  int fd_ = -1;
-};
-// Summary statistics of no values are NaN, written as empty cells.
-std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Writes text to path through a temporary file and a rename (never a half-written file).
-void writeFileAtomic(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + temporary.string());
-  }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) throw std::runtime_error("cannot replace " + path.string() + ": " + error.message());
-}
+using namespace campaign_detail;
 
 // Lines of a CSV after its header; a final line that does not parse is dropped as a write
 // cut short, any other bad line is an error. missing file → no rows.
@@ -158,39 +100,25 @@ std::vector<Row> readRows(const fs::path& path, const std::string& header, Parse
 
 using RunKey = std::pair<int, std::string>;  // (episode, variant)
 
+// The shard a campaign.json records (none: the whole campaign).
+CampaignShard storedShard(const nlohmann::json& meta, const fs::path& meta_path) {
+  if (!meta.contains("shard")) return {};
+  try {
+    return parseCampaignShard(meta.at("shard").get<std::string>());
+  } catch (const std::exception& e) {
+    throw CampaignDirectoryError(meta_path.string() + ": bad \"shard\" (" + e.what() + ")");
+  }
+}
+
 struct Job {
   int episode = 0;
   std::size_t variant = 0;
   bool bitstar = false;
 };
 
-std::string metaJson(const CampaignConfig& config) {
-  nlohmann::ordered_json meta;
-  meta["name"] = config.name;
-  meta["description"] = config.description;
-  meta["config"] = config.file;
-  meta["base_scenario"] = config.base_scenario_path;
-  meta["riskplan_version"] = versionString();
-  meta["family_fingerprint"] = config.family_fingerprint;
-  meta["episodes"] = config.episodes;
-  meta["seed"] = config.seed;
-  meta["alpha"] = config.base.risk.cost.alpha;
-  meta["robot"] = toString(config.base.robot.type);
-  nlohmann::ordered_json variants = nlohmann::ordered_json::array();
-  for (std::size_t v = 0; v < config.variants.size(); ++v) {
-    const CampaignVariant& variant = config.variants[v];
-    variants.push_back({{"name", variant.name},
-                        {"planner", toString(variant.kind)},
-                        {"setting", variantSetting(config, v)},
-                        {"fingerprint", variant.fingerprint}});
-  }
-  meta["variants"] = variants;
-  meta["oracle"] = config.oracleIndex() >= 0 ? config.variants[config.oracleIndex()].name : "";
-  return meta.dump(2) + "\n";
-}
-
 // Throws CampaignDirectoryError when the stored campaign is not this one.
-void checkStoredCampaign(const CampaignConfig& config, const fs::path& meta_path) {
+void checkStoredCampaign(const CampaignConfig& config, const CampaignShard& shard,
+                         const fs::path& meta_path) {
   nlohmann::json meta;
   try {
     meta = nlohmann::json::parse(readFile(meta_path));
@@ -209,6 +137,15 @@ void checkStoredCampaign(const CampaignConfig& config, const fs::path& meta_path
   }
   if (!meta.contains("variants") || !meta["variants"].is_array()) {
     throw CampaignDirectoryError(meta_path.string() + ": no variant list" + hint);
+  }
+  const CampaignShard stored_shard = storedShard(meta, meta_path);
+  if (!(stored_shard == shard)) {
+    auto what = [](const CampaignShard& s) {
+      return s.whole() ? std::string("the whole campaign") : "shard " + s.str();
+    };
+    throw CampaignDirectoryError(meta_path.parent_path().string() + " holds " +
+                                 what(stored_shard) + " of this campaign, not " + what(shard) +
+                                 hint);
   }
   for (const auto& stored : meta["variants"]) {
     const std::string name = stored.value("name", "");
@@ -241,6 +178,231 @@ std::string formatDuration(double seconds) {
 
 }  // namespace
 
+std::string CampaignShard::str() const {
+  return std::to_string(index) + "/" + std::to_string(count);
+}
+
+bool operator==(const CampaignShard& a, const CampaignShard& b) {
+  return a.index == b.index && a.count == b.count;
+}
+
+CampaignShard parseCampaignShard(const std::string& text) {
+  const std::string usage =
+      "--shard must be K/N with 0 <= K < N: shard K of N runs the episodes i with "
+      "i mod N = K (K counts from 0, as SLURM_ARRAY_TASK_ID), got '" + text + "'";
+  const std::size_t slash = text.find('/');
+  auto number = [&](const std::string& digits) {
+    if (digits.empty() || digits.size() > 7 ||
+        digits.find_first_not_of("0123456789") != std::string::npos) {
+      throw std::invalid_argument(usage);
+    }
+    return std::stoi(digits);
+  };
+  if (slash == std::string::npos) throw std::invalid_argument(usage);
+  CampaignShard shard;
+  shard.index = number(text.substr(0, slash));
+  shard.count = number(text.substr(slash + 1));
+  if (shard.count < 1 || shard.count > kMaxCampaignEpisodes) {
+    throw std::invalid_argument("--shard " + text + ": N must be in [1, " +
+                                std::to_string(kMaxCampaignEpisodes) + "], got " +
+                                std::to_string(shard.count));
+  }
+  if (shard.index >= shard.count) {
+    throw std::invalid_argument("--shard " + text + ": K must be in [0, " +
+                                std::to_string(shard.count - 1) +
+                                "] (shards count from 0, as SLURM_ARRAY_TASK_ID), got " +
+                                std::to_string(shard.index));
+  }
+  return shard;
+}
+
+namespace campaign_detail {
+
+DirectoryLock::DirectoryLock(const fs::path& dir, bool shared) {
+  const fs::path path = dir / kLockFile;
+  std::error_code error;
+  if (shared && !fs::exists(path, error)) return;
+  fd_ = shared ? ::open(path.c_str(), O_RDONLY | O_CLOEXEC)
+               : ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw CampaignDirectoryError("cannot open " + path.string() + ": " + std::strerror(errno));
+  }
+  if (::flock(fd_, (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw CampaignDirectoryError(
+        shared ? "a campaign is still running in " + dir.string() + " (it holds " + kLockFile +
+                     "); merge it when it has finished"
+               : "another campaign is running in " + dir.string() + " (it holds " + kLockFile +
+                     "); wait for it to finish");
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void writeFileAtomic(const fs::path& path, const std::string& text) {
+  const fs::path temporary = path.string() + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + temporary.string());
+  }
+  std::error_code error;
+  fs::rename(temporary, path, error);
+  if (error) throw std::runtime_error("cannot replace " + path.string() + ": " + error.message());
+}
+
+std::vector<CampaignEpisodeRow> readEpisodeRows(const fs::path& path) {
+  return readRows<CampaignEpisodeRow>(path, campaignEpisodeHeader(),
+                                      [](const std::string& l) { return parseEpisodeRow(l); });
+}
+
+std::vector<CampaignStepRow> readStepRows(const fs::path& path) {
+  return readRows<CampaignStepRow>(path, campaignStepHeader(),
+                                   [](const std::string& l) { return parseStepRow(l); });
+}
+
+std::string metaJson(const CampaignConfig& config, const CampaignShard& shard) {
+  nlohmann::ordered_json meta;
+  meta["name"] = config.name;
+  meta["description"] = config.description;
+  meta["config"] = config.file;
+  meta["base_scenario"] = config.base_scenario_path;
+  meta["riskplan_version"] = versionString();
+  meta["family_fingerprint"] = config.family_fingerprint;
+  meta["episodes"] = config.episodes;
+  if (!shard.whole()) meta["shard"] = shard.str();
+  meta["seed"] = config.seed;
+  meta["alpha"] = config.base.risk.cost.alpha;
+  meta["robot"] = toString(config.base.robot.type);
+  nlohmann::ordered_json variants = nlohmann::ordered_json::array();
+  for (std::size_t v = 0; v < config.variants.size(); ++v) {
+    const CampaignVariant& variant = config.variants[v];
+    variants.push_back({{"name", variant.name},
+                        {"planner", toString(variant.kind)},
+                        {"setting", variantSetting(config, v)},
+                        {"fingerprint", variant.fingerprint}});
+  }
+  meta["variants"] = variants;
+  meta["oracle"] = config.oracleIndex() >= 0 ? config.variants[config.oracleIndex()].name : "";
+  return meta.dump(2) + "\n";
+}
+
+void removeCampaignFiles(const fs::path& dir) {
+  std::error_code error;
+  // Only the campaign's own files: figures/ may hold the user's files too.
+  for (const char* entry :
+       {kEpisodesFile, kStepsFile, kMetaFile, kConfigCopy, kSummaryMd, kSummaryCsv}) {
+    if (!fs::is_directory(fs::symlink_status(dir / entry, error))) fs::remove(dir / entry, error);
+  }
+  std::ifstream figures(dir / kFigureManifest);
+  std::string line;
+  while (std::getline(figures, line)) {
+    if (line.rfind(std::string(kFigures) + "/", 0) != 0 || line.find("..") != std::string::npos) {
+      continue;
+    }
+    fs::remove(dir / line, error);
+  }
+  figures.close();
+  fs::remove(dir / kFigureManifest, error);
+  fs::remove(dir / kFigures, error);  // only when empty
+}
+
+std::vector<VariantSummary> writeCampaignResults(const CampaignConfig& config, const fs::path& dir,
+                                                 std::vector<CampaignEpisodeRow>& rows,
+                                                 std::vector<CampaignStepRow>& steps,
+                                                 const std::string& made_by,
+                                                 const std::string& timing_note,
+                                                 const std::string& partial_note) {
+  std::map<std::string, std::size_t> order;
+  for (std::size_t v = 0; v < config.variants.size(); ++v) order[config.variants[v].name] = v;
+  auto rank = [&](int episode, const std::string& variant) {
+    const auto it = order.find(variant);
+    return std::make_pair(episode, it == order.end() ? order.size() : it->second);
+  };
+  std::stable_sort(rows.begin(), rows.end(), [&](const auto& a, const auto& b) {
+    return rank(a.episode, a.variant) < rank(b.episode, b.variant);
+  });
+  std::stable_sort(steps.begin(), steps.end(), [&](const auto& a, const auto& b) {
+    return std::make_pair(rank(a.episode, a.variant), a.step) <
+           std::make_pair(rank(b.episode, b.variant), b.step);
+  });
+  const std::vector<VariantSummary> summary = summarizeCampaign(config, rows, steps);
+  {
+    std::string text = campaignEpisodeHeader() + "\n";
+    for (const CampaignEpisodeRow& row : rows) text += toCsv(row) + "\n";
+    writeFileAtomic(dir / kEpisodesFile, text);
+    text = campaignStepHeader() + "\n";
+    for (const CampaignStepRow& step : steps) text += toCsv(step) + "\n";
+    writeFileAtomic(dir / kStepsFile, text);
+  }
+
+  std::ostringstream md;
+  md << "# Campaign " << config.name << "\n\n";
+  if (!config.description.empty()) md << config.description << "\n\n";
+  md << config.episodes << " episodes × " << config.variants.size() << " variants; base scenario `"
+     << config.base_scenario_path << "` (" << toString(config.base.robot.type)
+     << " robot), α = " << formatSignificant(config.base.risk.cost.alpha, 6) << ", seed " << config.seed
+     << ". Made by `" << made_by << "` (riskplan " << versionString() << ").\n\n";
+  if (!partial_note.empty()) md << partial_note << "\n\n";
+  md << summaryMarkdown(config, summary);
+  md << "\nsuccess: goal reached, no collision and max g ≤ α. Rates of collision and of max g > α, "
+        "and the exposure statistics, are over the runs that ran; length / oracle is the mean "
+        "over episodes in which both reached the goal. Brackets: 95 % Wilson intervals. "
+        "Plan times are wall clock (every "
+        "planning call, the first plan included), measured "
+     << timing_note << ".\n";
+  if (config.variants.size() > 1) {
+    md << "\n## Paired, episode by episode\n\nIn how many episodes one variant succeeded "
+          "(or exceeded α) and the other did not; McNemar p: the exact two-sided sign test of "
+          "that split (small p: the difference is unlikely to be chance).\n\n"
+       << pairedMarkdown(config, rows);
+  }
+  writeFileAtomic(dir / kSummaryMd, md.str());
+  writeFileAtomic(dir / kSummaryCsv, summaryCsv(summary));
+  return summary;
+}
+
+int plotCampaign(const std::string& python, const std::string& script, const std::string& dir,
+                 bool quiet, const std::string& who, std::ostream& err) {
+  std::vector<std::string> command = {python, script, dir};
+  if (quiet) command.push_back("--quiet");
+  const fs::path figures = fs::path(dir) / kFigures;
+  std::set<std::string> before;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(figures, ec)) {
+    before.insert(entry.path().filename().string());
+  }
+  std::string error;
+  const int status = runChildProcess(command, &error);
+  {
+    std::ofstream manifest(fs::path(dir) / kFigureManifest, std::ios::app);
+    for (const auto& entry : fs::directory_iterator(figures, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (!before.count(name)) manifest << kFigures << "/" << name << "\n";
+    }
+  }
+  if (status != 0) {
+    err << who << ": plotting failed ("
+        << (error.empty() ? "exit status " + std::to_string(status) : error) << ": " << python
+        << " " << script << " " << dir << ")\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace campaign_detail
+
 CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOptions& options) {
   const auto started = Clock::now();
   if (options.out_dir.empty()) throw CampaignDirectoryError("no output directory given");
@@ -267,26 +429,13 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
                                    "write the campaign's files into it");
     }
   }
-  if (options.force) {
-    // Only the campaign's own files: figures/ may hold the user's files too.
-    for (const char* entry :
-         {kEpisodesFile, kStepsFile, kMetaFile, kConfigCopy, kSummaryMd, kSummaryCsv}) {
-      if (!fs::is_directory(fs::symlink_status(dir / entry, error))) fs::remove(dir / entry, error);
-    }
-    std::ifstream figures(dir / kFigureManifest);
-    std::string line;
-    while (std::getline(figures, line)) {
-      if (line.rfind(std::string(kFigures) + "/", 0) != 0 || line.find("..") != std::string::npos) {
-        continue;
-      }
-      fs::remove(dir / line, error);
-    }
-    figures.close();
-    fs::remove(dir / kFigureManifest, error);
-    fs::remove(dir / kFigures, error);  // only when empty
+  if (options.force) removeCampaignFiles(dir);
+  const CampaignShard& shard = options.shard;
+  if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count) {
+    throw CampaignDirectoryError("shard " + shard.str() + ": K must be in [0, N)");
   }
   if (fs::exists(meta_path, error)) {
-    checkStoredCampaign(config, meta_path);
+    checkStoredCampaign(config, shard, meta_path);
   } else if (fs::exists(episodes_path, error) || fs::exists(steps_path, error)) {
     throw CampaignDirectoryError(dir.string() + " has " + kEpisodesFile + " or " + kStepsFile +
                                  " but no " + kMetaFile +
@@ -295,9 +444,7 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
   }
 
   // Earlier results: finished runs, and the steps of those runs only.
-  std::vector<CampaignEpisodeRow> rows =
-      readRows<CampaignEpisodeRow>(episodes_path, campaignEpisodeHeader(),
-                                   [](const std::string& l) { return parseEpisodeRow(l); });
+  std::vector<CampaignEpisodeRow> rows = readEpisodeRows(episodes_path);
   std::set<RunKey> finished;
   {
     std::vector<CampaignEpisodeRow> unique;
@@ -307,9 +454,7 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
     rows = std::move(unique);
   }
   std::vector<CampaignStepRow> steps;
-  for (CampaignStepRow& step :
-       readRows<CampaignStepRow>(steps_path, campaignStepHeader(),
-                                 [](const std::string& l) { return parseStepRow(l); })) {
+  for (CampaignStepRow& step : readStepRows(steps_path)) {
     if (finished.count({step.episode, step.variant})) steps.push_back(std::move(step));
   }
   {
@@ -320,14 +465,17 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
     for (const CampaignStepRow& step : steps) text += toCsv(step) + "\n";
     writeFileAtomic(steps_path, text);
   }
-  writeFileAtomic(meta_path, metaJson(config));
+  writeFileAtomic(meta_path, metaJson(config, shard));
   writeFileAtomic(dir / kConfigCopy, readFile(config.file));
 
   // Pending runs, in (episode, variant) order; their episodes drawn up front so that a rule
   // that cannot be met stops the campaign before anything runs.
   std::vector<Job> pending;
   std::vector<int> to_draw;
+  int shard_episodes = 0;
   for (int e = 0; e < config.episodes; ++e) {
+    if (!shard.holds(e)) continue;
+    ++shard_episodes;
     for (std::size_t v = 0; v < config.variants.size(); ++v) {
       if (finished.count({e, config.variants[v].name})) continue;
       pending.push_back({e, v, config.variants[v].kind == VariantKind::kBitStar});
@@ -339,7 +487,7 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
     draws.emplace(draw.episode, std::move(draw));
 
   CampaignRunReport report;
-  report.total = config.episodes * static_cast<int>(config.variants.size());
+  report.total = shard_episodes * static_cast<int>(config.variants.size());
   report.skipped = report.total - static_cast<int>(pending.size());
   report.threads_requested = std::max(
       1, options.threads > 0 ? options.threads
@@ -432,61 +580,26 @@ CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOpt
   report.run = finished_now;
 
   // Sorted, with ratios, and the summaries.
-  std::map<std::string, std::size_t> order;
-  for (std::size_t v = 0; v < config.variants.size(); ++v) order[config.variants[v].name] = v;
-  auto rank = [&](int episode, const std::string& variant) {
-    const auto it = order.find(variant);
-    return std::make_pair(episode, it == order.end() ? order.size() : it->second);
-  };
-  std::stable_sort(rows.begin(), rows.end(), [&](const auto& a, const auto& b) {
-    return rank(a.episode, a.variant) < rank(b.episode, b.variant);
-  });
-  std::stable_sort(steps.begin(), steps.end(), [&](const auto& a, const auto& b) {
-    return std::make_pair(rank(a.episode, a.variant), a.step) <
-           std::make_pair(rank(b.episode, b.variant), b.step);
-  });
-  report.summary = summarizeCampaign(config, rows, steps);
-  {
-    std::string text = campaignEpisodeHeader() + "\n";
-    for (const CampaignEpisodeRow& row : rows) text += toCsv(row) + "\n";
-    writeFileAtomic(episodes_path, text);
-    text = campaignStepHeader() + "\n";
-    for (const CampaignStepRow& step : steps) text += toCsv(step) + "\n";
-    writeFileAtomic(steps_path, text);
-  }
-  for (const CampaignEpisodeRow& row : rows) report.errors += !row.error.empty();
-
-  std::ostringstream md;
-  md << "# Campaign " << config.name << "\n\n";
-  if (!config.description.empty()) md << config.description << "\n\n";
-  md << config.episodes << " episodes × " << config.variants.size() << " variants; base scenario `"
-     << config.base_scenario_path << "` (" << toString(config.base.robot.type)
-     << " robot), α = " << formatSignificant(config.base.risk.cost.alpha, 6) << ", seed " << config.seed
-     << ". Made by `"
-     << (options.command.empty()
-             ? "riskplan campaign " + config.file + " --out " + options.out_dir
-             : options.command)
-     << "` (riskplan " << versionString() << ").\n\n";
-  md << summaryMarkdown(config, report.summary);
-  md << "\nsuccess: goal reached, no collision and max g ≤ α. Rates of collision and of max g > α, "
-        "and the exposure statistics, are over the runs that ran; length / oracle is the mean "
-        "over episodes in which both reached the goal. Brackets: 95 % Wilson intervals. "
-        "Plan times are wall clock (every "
-        "planning call, the first plan included), measured with "
-     << threads << " worker thread(s) on this machine";
+  std::ostringstream timing;
+  timing << "with " << threads << " worker thread(s) on this machine";
   if (report.skipped > 0) {
-    md << " for the " << pending.size() << " run(s) of this session; the " << report.skipped
-       << " resumed run(s) were timed in the session that ran them";
+    timing << " for the " << pending.size() << " run(s) of this session; the " << report.skipped
+           << " resumed run(s) were timed in the session that ran them";
   }
-  md << ".\n";
-  if (config.variants.size() > 1) {
-    md << "\n## Paired, episode by episode\n\nIn how many episodes one variant succeeded "
-          "(or exceeded α) and the other did not; McNemar p: the exact two-sided sign test of "
-          "that split (small p: the difference is unlikely to be chance).\n\n"
-       << pairedMarkdown(config, rows);
+  std::string partial;
+  if (!shard.whole()) {
+    partial = "**Partial: shard " + shard.str() + "** of the campaign, the episodes i with i mod " +
+              std::to_string(shard.count) + " = " + std::to_string(shard.index) + " (" +
+              std::to_string(shard_episodes) + " of " + std::to_string(config.episodes) +
+              "); `riskplan campaign merge` combines the " + std::to_string(shard.count) +
+              " shards into the whole campaign's results.";
   }
-  writeFileAtomic(dir / kSummaryMd, md.str());
-  writeFileAtomic(dir / kSummaryCsv, summaryCsv(report.summary));
+  report.summary = writeCampaignResults(
+      config, dir, rows, steps,
+      options.command.empty() ? "riskplan campaign " + config.file + " --out " + options.out_dir
+                              : options.command,
+      timing.str(), partial);
+  for (const CampaignEpisodeRow& row : rows) report.errors += !row.error.empty();
   report.rows = std::move(rows);
   report.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
   return report;
@@ -579,16 +692,28 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
     }
     config.episodes = *options.episodes;
   }
+  CampaignShard shard;
+  if (!options.shard.empty()) {
+    try {
+      shard = parseCampaignShard(options.shard);
+    } catch (const std::invalid_argument& e) {
+      err << "riskplan campaign: " << e.what() << "\n";
+      return 2;
+    }
+  }
 
   CampaignRunOptions run;
   run.out_dir = options.out_dir;
   run.threads = options.threads;
   run.force = options.force;
+  run.shard = shard;
   run.command = "riskplan campaign " + options.config_path + " --out " + options.out_dir;
   if (options.episodes) run.command += " --episodes " + std::to_string(*options.episodes);
+  if (!shard.whole()) run.command += " --shard " + shard.str();
   if (options.threads > 0) run.command += " --threads " + std::to_string(options.threads);
   std::optional<DirectoryLock> lock;
-  ProgressPrinter printer(err, options.tty, config.name);
+  ProgressPrinter printer(err, options.tty,
+                          config.name + (shard.whole() ? "" : " shard " + shard.str()));
   if (!options.quiet) run.progress = [&printer](const CampaignProgress& p) { printer(p); };
 
   setInterruptMessage("the campaign in " + options.out_dir +
@@ -621,29 +746,9 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
   }
 
   if (options.plots) {
-    std::vector<std::string> command = {options.python, options.plot_script, options.out_dir};
-    if (options.quiet) command.push_back("--quiet");
-    const fs::path figures = fs::path(options.out_dir) / kFigures;
-    std::set<std::string> before;
-    std::error_code ec;
-    for (const auto& entry : fs::directory_iterator(figures, ec)) {
-      before.insert(entry.path().filename().string());
-    }
-    std::string error;
-    const int status = runChildProcess(command, &error);
-    {
-      std::ofstream manifest(fs::path(options.out_dir) / kFigureManifest, std::ios::app);
-      for (const auto& entry : fs::directory_iterator(figures, ec)) {
-        const std::string name = entry.path().filename().string();
-        if (!before.count(name)) manifest << kFigures << "/" << name << "\n";
-      }
-    }
-    if (status != 0) {
-      err << "riskplan campaign: plotting failed ("
-          << (error.empty() ? "exit status " + std::to_string(status) : error) << ": "
-          << options.python << " " << options.plot_script << " " << options.out_dir << ")\n";
-      return 3;
-    }
+    const int status = plotCampaign(options.python, options.plot_script, options.out_dir,
+                                    options.quiet, "riskplan campaign", err);
+    if (status != 0) return status;
   }
   if (report.errors) {
     err << "riskplan campaign: " << report.errors

@@ -41,9 +41,25 @@ class CampaignDirectoryError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Shard K of N (docs/campaigns.md#on-a-cluster): the episodes i with i mod N = K, K counted
+// from 0 (as SLURM_ARRAY_TASK_ID). Episode i depends on (seed, i) only, so N shards run
+// anywhere and merged (mergeCampaignShards) give a whole run's rows. {0, 1}: the whole run.
+struct CampaignShard {
+  int index = 0;  // K, in [0, count)
+  int count = 1;  // N ≥ 1
+  bool whole() const { return count == 1; }
+  bool holds(int episode) const { return episode % count == index; }
+  std::string str() const;  // "K/N"
+};
+bool operator==(const CampaignShard& a, const CampaignShard& b);
+
+// Parses "K/N" (decimal, 0 ≤ K < N ≤ 10⁶); throws std::invalid_argument naming the text and
+// what is wrong with it.
+CampaignShard parseCampaignShard(const std::string& text);
+
 struct CampaignProgress {
   int done = 0;     // runs finished, skipped ones included
-  int total = 0;    // episodes × variants
+  int total = 0;    // episodes × variants (of the shard)
   int skipped = 0;  // finished in an earlier run of the same campaign
   double elapsed_s = 0.0;
   double eta_s = -1.0;  // −1 until a run has finished in this session
@@ -55,6 +71,9 @@ struct CampaignRunOptions {
   std::string out_dir;
   int threads = 0;     // 0: std::thread::hardware_concurrency()
   bool force = false;  // clear earlier results in out_dir instead of resuming them
+  // Run only this shard's episodes; campaign.json records it, and a directory holding another
+  // shard (or a whole run) of the campaign is refused.
+  CampaignShard shard;
   // The command that reproduces the run, for summary.md ("" writes `riskplan campaign FILE
   // --out DIR`); the CLI passes the one it ran, --episodes and --threads included.
   std::string command;
@@ -67,7 +86,7 @@ struct CampaignRunOptions {
 };
 
 struct CampaignRunReport {
-  int total = 0;
+  int total = 0;  // runs of the shard (the whole campaign: episodes × variants)
   int skipped = 0;  // resumed: not run again
   int run = 0;      // run in this call
   int errors = 0;   // rows (all, not only this call's) whose episode could not run
@@ -89,6 +108,39 @@ struct CampaignRunReport {
 CampaignRunReport runCampaign(const CampaignConfig& config, const CampaignRunOptions& options);
 
 // ----------------------------------------------------------------------------------------
+// Shards
+
+struct CampaignMergeOptions {
+  std::vector<std::string> inputs;  // shard (or whole-run) directories
+  std::string out_dir;              // must be empty or absent, unless force
+  bool force = false;               // replace riskplan's own files in a non-empty out_dir
+  // The campaign file; "" uses the one the shards recorded (campaign.json "config", relative
+  // to the current directory as when they ran). Either way it must still define the
+  // campaign the shards ran (same fingerprints).
+  std::string config_path;
+  std::string command;  // for summary.md ("" writes `riskplan campaign merge ...`)
+};
+
+struct CampaignMergeReport {
+  CampaignConfig config;  // as the shards ran it (their episode count)
+  std::vector<CampaignShard> shards;  // of inputs, in order
+  int total = 0;                      // episodes × variants
+  int errors = 0;                     // rows whose episode could not run
+  std::vector<CampaignEpisodeRow> rows;  // sorted by (episode, variant), ratios filled
+  std::vector<VariantSummary> summary;
+};
+
+// Combines finished shards of one campaign into out_dir exactly as a single runCampaign of
+// the whole campaign writes it: episodes.csv and steps.csv identical in every column but the
+// wall-clock ones, campaign.json, campaign.yaml, summary.md, summary.csv (no figures).
+// Throws CampaignDirectoryError, naming the directory and what is wrong, when an input is not
+// a campaign directory or is still running, the inputs differ in campaign (episode family,
+// variants, episode count), a shard is unfinished, the inputs leave episodes out or hold
+// some twice (listed), or out_dir is not empty without force or is one of the inputs;
+// ScenarioError when the campaign file does not load.
+CampaignMergeReport mergeCampaignShards(const CampaignMergeOptions& options);
+
+// ----------------------------------------------------------------------------------------
 // Command line
 
 struct CampaignCommandOptions {
@@ -99,6 +151,7 @@ struct CampaignCommandOptions {
   bool force = false;
   bool quiet = false;
   bool plots = true;
+  std::string shard;        // "K/N": run only that shard (parseCampaignShard); "" the whole run
   bool tty = false;         // stderr is a terminal: one updating progress line instead of lines
   std::string plot_script;  // apps/plot_campaign.py
   std::string python = "/usr/bin/python3";
@@ -109,5 +162,22 @@ struct CampaignCommandOptions {
 // scenario file, options, a directory with another campaign's results without --force),
 // 3 internal failure (plotting failed, I/O error, unexpected exception).
 int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, std::ostream& err);
+
+struct CampaignMergeCommandOptions {
+  std::vector<std::string> inputs;
+  std::string out_dir;
+  std::string config_path;  // --config; "" the one the shards recorded
+  bool force = false;
+  bool quiet = false;
+  bool plots = true;
+  std::string plot_script;  // apps/plot_campaign.py
+  std::string python = "/usr/bin/python3";
+};
+
+// `riskplan campaign merge DIR... --out OUT`: mergeCampaignShards, then the figures. Exit
+// status: 0 done, 2 bad input (an input that is not a finished shard of the same campaign,
+// missing or duplicated episodes, a non-empty OUT without --force), 3 internal failure.
+int campaignMergeCommand(const CampaignMergeCommandOptions& options, std::ostream& out,
+                         std::ostream& err);
 
 }  // namespace riskplan
