@@ -16,6 +16,7 @@ option(RISKPLAN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RISKPLAN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(RISKPLAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RISKPLAN_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang; implies the sanitizers)" OFF)
+option(RISKPLAN_BUILD_PYTHON "Build the riskplan Python module (pybind11, python/)" ON)
 if(RISKPLAN_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "RISKPLAN_FUZZ=ON needs clang: -DCMAKE_CXX_COMPILER=clang++")
@@ -82,6 +83,13 @@ if(RISKPLAN_BUILD_TESTS)
 endif()
 if(RISKPLAN_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+# The Python module links the library into an extension; under ASan that extension would need
+# the sanitizer runtime LD_PRELOADed into python3, so the sanitizer and fuzz builds skip it.
+if(RISKPLAN_BUILD_PYTHON AND (RISKPLAN_SANITIZE OR RISKPLAN_FUZZ))
+  message(STATUS "riskplan: Python module not built (RISKPLAN_SANITIZE/RISKPLAN_FUZZ is ON)")
+elseif(RISKPLAN_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Install: headers, library, CLI, plotting scripts, shipped data and a relocatable package
