@@ -9,8 +9,11 @@ The world is 10 m × 10 m with two hazard sources (docs/math.md#hazard-model for
 circular obstacle of radius 1 m. The robot follows a fixed curved path from the bottom-left
 to the top-right corner, samples g + noise at each step, and the belief is the CVaR of an
 actual squared-exponential GP posterior fitted to those samples, so the figures look like a
-real run. BIT* runs replan at step 0 and at two event triggers (steps ⌊N/4⌋ and ⌊N/2⌋+2);
-iGPMP2 runs replan every step and have no triggers. Fixed seed: the output is reproducible.
+real run; its mean and σ grids are written beside it (fields/mean_step_NNNN.csv,
+sigma_step_NNNN.csv). BIT* runs replan at step 0 and at two event triggers (steps ⌊N/4⌋ and
+⌊N/2⌋+2), which steps.csv counts (triggered, trigger_count); iGPMP2 runs replan every step and
+have no triggers. make_campaign writes a campaign directory for plot_campaign.py. Fixed seed:
+the output is reproducible.
 """
 
 import argparse
@@ -85,7 +88,8 @@ class Gp:
         d2 = ((a[:, None, :] - b[None, :, :]) ** 2).sum(axis=2)
         return SIGNAL_STD**2 * np.exp(-d2 / (2 * LENGTH_SCALE**2))
 
-    def cvar(self, points):
+    def posterior(self, points):
+        """(μ, σ) of the latent hazard at the points."""
         K = self.kernel(self.x, self.x) + NOISE_VARIANCE * np.eye(len(self.z))
         L = np.linalg.cholesky(K)
         k = self.kernel(points, self.x)
@@ -93,7 +97,11 @@ class Gp:
         mean = k @ alpha
         v = np.linalg.solve(L, k.T)
         var = np.maximum(SIGNAL_STD**2 - (v**2).sum(axis=0), 1e-12)
-        return mean + CVAR_FACTOR * np.sqrt(var)
+        return mean, np.sqrt(var)
+
+    def cvar(self, points):
+        mean, sigma = self.posterior(points)
+        return mean + CVAR_FACTOR * sigma
 
 
 def write_field(path, values):
@@ -110,8 +118,11 @@ def write_csv(path, header, rows):
                                   ("%.6g" % v) for v in row) + "\n")
 
 
-def make_run(directory, steps=30, robot="point", planner="bitstar", seed=7):
-    """Writes the run directory; returns a dict of what a plotter run must produce."""
+def make_run(directory, steps=30, robot="point", planner="bitstar", seed=7, gp_fields=True,
+             trigger_columns=True):
+    """Writes the run directory; returns a dict of what a plotter run must produce.
+    gp_fields: also the GP's mean and σ grids per step; trigger_columns: steps.csv has
+    triggered and trigger_count (both as riskplan writes them; off, as older runs)."""
     rng = np.random.default_rng(seed)
     os.makedirs(os.path.join(directory, "fields"), exist_ok=True)
     os.makedirs(os.path.join(directory, "plans"), exist_ok=True)
@@ -155,8 +166,14 @@ def make_run(directory, steps=30, robot="point", planner="bitstar", seed=7):
         z = float(hazard(px, py) + rng.normal(0.0, math.sqrt(NOISE_VARIANCE)))
         gp.add(positions[step], z)
         samples.append((step, px, py, z))
-        belief = gp.cvar(grid_points).reshape(ny, nx)
+        mean, sigma = gp.posterior(grid_points)
+        belief = (mean + CVAR_FACTOR * sigma).reshape(ny, nx)
         write_field(os.path.join(directory, "fields", "belief_step_%04d.csv" % step), belief)
+        if gp_fields:
+            write_field(os.path.join(directory, "fields", "mean_step_%04d.csv" % step),
+                        mean.reshape(ny, nx))
+            write_field(os.path.join(directory, "fields", "sigma_step_%04d.csv" % step),
+                        sigma.reshape(ny, nx))
         replanned = step in replan_steps
         if replanned:
             # The plan: the rest of the true path, pushed sideways by an amount that shrinks
@@ -176,12 +193,19 @@ def make_run(directory, steps=30, robot="point", planner="bitstar", seed=7):
         plan_risk = float(gp.cvar(current_plan).max())
         planning_ms = (3000.0 if planner == "bitstar" else 40.0 + 10.0 * rng.random()) \
             if replanned else 1.0 + rng.random()
-        step_rows.append((step, step * dt, planning_ms, plan_risk, step + 1, int(replanned)))
+        trigger_count = sum(1 for s in triggers if s <= step)
+        step_rows.append((step, step * dt, planning_ms, plan_risk, step + 1, int(replanned),
+                          int(step in triggers), trigger_count))
     write_csv(os.path.join(directory, "samples.csv"), "step,x,y,z", samples)
     write_csv(os.path.join(directory, "triggers.csv"), "step,x,y",
               [(s, positions[s][0], positions[s][1]) for s in triggers])
-    write_csv(os.path.join(directory, "steps.csv"),
-              "step,t,planning_time_ms,max_plan_risk,num_samples,replanned", step_rows)
+    if trigger_columns:
+        write_csv(os.path.join(directory, "steps.csv"), "step,t,planning_time_ms,max_plan_risk,"
+                  "num_samples,replanned,triggered,trigger_count", step_rows)
+    else:  # a run directory from before steps.csv counted triggers: triggers.csv says it
+        write_csv(os.path.join(directory, "steps.csv"),
+                  "step,t,planning_time_ms,max_plan_risk,num_samples,replanned",
+                  [row[:6] for row in step_rows])
 
     snapshots = sorted({0, steps // 3, (2 * steps) // 3})
     run = {
@@ -212,7 +236,51 @@ def make_run(directory, steps=30, robot="point", planner="bitstar", seed=7):
     }
     with open(os.path.join(directory, "metrics.json"), "w") as stream:
         json.dump(metrics, stream, indent=2)
-    return {"steps": steps, "snapshots": snapshots, "triggers": triggers}
+    return {"steps": steps, "snapshots": snapshots, "triggers": triggers,
+            "times": [row[1] for row in step_rows]}
+
+
+def make_campaign(directory, seed=3):
+    """A campaign directory (docs/campaigns.md) for plot_campaign.py: four variants, of which
+    "never" has no replanning step (its runs kept their first plan) and "broken" only failed
+    runs (error column set, no steps), plus the oracle. Returns the variant names."""
+    rng = np.random.default_rng(seed)
+    os.makedirs(directory, exist_ok=True)
+    variants = [("cvar", "igpmp2"), ("bitstar", "bitstar"), ("never", "igpmp2"),
+                ("broken", "igpmp2"), ("oracle", "oracle")]
+    meta = {"name": "fixture_campaign", "alpha": ALPHA, "oracle": "oracle",
+            "variants": [{"name": n, "planner": p, "setting": ""} for n, p in variants]}
+    with open(os.path.join(directory, "campaign.json"), "w") as stream:
+        json.dump(meta, stream, indent=2)
+    episodes, steps = [], []
+    for episode in range(6):
+        for name, planner in variants:
+            error = "could not run" if name == "broken" else ""
+            hazard_max = "" if error else "%.4g" % (20.0 + 15.0 * rng.random())
+            ratio = "" if error or name == "oracle" else "%.4g" % (1.0 + 0.3 * rng.random())
+            episodes.append((episode, name, error, hazard_max, ratio, "0" if error else "1"))
+            if error:
+                continue
+            for step in range(25):
+                replanned = {"cvar": True, "bitstar": step % 6 == 0, "never": step == 0,
+                             "oracle": step == 0}[name]
+                if name == "never" and step == 0:
+                    ms = ""  # not timed: a plan kept from the start
+                elif replanned:
+                    ms = "%.4g" % ({"bitstar": 3000.0, "oracle": 50.0}.get(name, 10.0) *
+                                   (1.0 + rng.random()))
+                else:
+                    ms = "%.4g" % (0.1 * rng.random())
+                steps.append((episode, name, step, step + 1, "1" if replanned else "0", ms))
+    with open(os.path.join(directory, "episodes.csv"), "w") as stream:
+        stream.write("episode,variant,error,max_true_hazard,path_length_ratio,goal_reached\n")
+        for row in episodes:
+            stream.write(",".join(str(v) for v in row) + "\n")
+    with open(os.path.join(directory, "steps.csv"), "w") as stream:
+        stream.write("episode,variant,step,num_samples,replanned,planning_time_ms\n")
+        for row in steps:
+            stream.write(",".join(str(v) for v in row) + "\n")
+    return [name for name, _ in variants]
 
 
 def main(argv=None):

@@ -17,11 +17,13 @@ import subprocess
 import sys
 import tempfile
 import traceback
+import xml.etree.ElementTree as ElementTree
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PLOT_SCRIPT = os.path.join(os.path.dirname(os.path.dirname(HERE)), "apps", "plot_run.py")
+CAMPAIGN_SCRIPT = os.path.join(os.path.dirname(PLOT_SCRIPT), "plot_campaign.py")
 
 try:
     import numpy as np
@@ -45,8 +47,8 @@ GIF_SIDE_PX = (400, 560)    # ~6 in at 80 dpi
 FINAL_HOLD_FRAMES = 5
 
 
-def load_plot_module():
-    spec = importlib.util.spec_from_file_location("plot_run", PLOT_SCRIPT)
+def load_plot_module(path=PLOT_SCRIPT, name="plot_run"):
+    spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -59,8 +61,37 @@ def run_plotter(directory, *flags):
     return result.returncode, result.stdout, result.stderr
 
 
-def expected_pngs(snapshots):
-    return ["initial.png", "final.png", "summary.png"] + ["step_%04d.png" % s for s in snapshots]
+def expected_figures(snapshots, fmt="png", gp_fields=True, panels=False):
+    names = ["initial", "final", "summary"] + ["step_%04d" % s for s in snapshots]
+    names += ["gp_fields"] if gp_fields else []
+    names += ["panels"] if panels else []
+    return ["%s.%s" % (name, fmt) for name in names]
+
+
+def expected_pngs(snapshots, gp_fields=True):
+    return expected_figures(snapshots, "png", gp_fields)
+
+
+def check_pdf(path):
+    assert os.path.isfile(path), "missing %s" % path
+    with open(path, "rb") as stream:
+        data = stream.read()
+    assert data.startswith(b"%PDF-"), "%s does not start with %%PDF" % path
+    assert data.rstrip().endswith(b"%%EOF"), "%s is cut short" % path
+    assert b"CreationDate" not in data, "%s carries a timestamp" % path
+
+
+def check_svg(path):
+    assert os.path.isfile(path), "missing %s" % path
+    root = ElementTree.parse(path).getroot()  # raises on malformed XML
+    assert root.tag.endswith("svg"), "%s: root element %s" % (path, root.tag)
+    assert len(list(root.iter())) > 100, "%s has almost no elements: blank figure?" % path
+    with open(path, "rb") as stream:
+        assert b"<dc:date>" not in stream.read(), "%s carries a date" % path
+
+
+def check_figure(path):
+    {"png": check_png, "pdf": check_pdf, "svg": check_svg}[path.rsplit(".", 1)[1]](path)
 
 
 def check_png(path):
@@ -114,7 +145,7 @@ def test_full_run(work):
     info = plot_fixture.make_run(directory, steps=FIXTURE_STEPS)
     code, out, err = run_plotter(directory)
     assert code == 0, "plotter failed (%d): %s" % (code, err)
-    total = len(info["snapshots"]) + 3
+    total = len(info["snapshots"]) + 4  # initial, snapshots, final, summary, gp_fields
     assert "figures: %d/%d" % (total, total) in out, out
     assert "animation: wrote" in out, out
     for name in expected_pngs(info["snapshots"]):
@@ -253,6 +284,173 @@ def test_bad_inputs(source, work, module):
         stream.write("{\"x0\": 0.05,\n \"y0\": }")
     expect_failure(directory, ["grid.json:2", "invalid JSON"], module)
 
+    directory = fresh("bad_gp_field")
+    path = os.path.join(directory, "fields", "sigma_step_%04d.csv" % FIXTURE_STEPS)
+    with open(path) as stream:
+        lines = stream.readlines()
+    with open(path, "w") as stream:
+        stream.writelines(lines[:-1])
+    expect_failure(directory, ["sigma_step_%04d.csv" % FIXTURE_STEPS, "ny = 100"], module)
+
+
+def run_options(module, directory, *flags):
+    """main() in process; argparse's exit (bad options) is returned as its status."""
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr):
+        try:
+            code = module.main([directory, "--quiet", "--no-animation"] + list(flags))
+        except SystemExit as exit_:
+            code = exit_.code
+    return code, stderr.getvalue()
+
+
+def test_formats(work):
+    """--format png,pdf,svg writes every figure in each, valid, and the same bytes twice."""
+    directory = os.path.join(work, "formats")
+    info = plot_fixture.make_run(directory, steps=8)
+    flags = ["--no-animation", "--quiet", "--format", "png,pdf,svg", "--panels",
+             "triggers=0,1,2,end"]
+    code, _, err = run_plotter(directory, *flags)
+    assert code == 0, "plotter failed (%d): %s" % (code, err)
+    for fmt in ("png", "pdf", "svg"):
+        for name in expected_figures(info["snapshots"], fmt, panels=True):
+            check_figure(os.path.join(directory, "figures", name))
+    copy = os.path.join(work, "formats_again")
+    shutil.copytree(directory, copy, ignore=shutil.ignore_patterns("figures"))
+    code, _, err = run_plotter(copy, *flags)
+    assert code == 0, err
+    for fmt in ("pdf", "svg"):
+        for name in expected_figures(info["snapshots"], fmt, panels=True):
+            with open(os.path.join(directory, "figures", name), "rb") as a, \
+                    open(os.path.join(copy, "figures", name), "rb") as b:
+                assert a.read() == b.read(), "%s differs between identical runs" % name
+    code, _, err = run_plotter(copy, "--format", "png,tiff")
+    assert code == 2 and "tiff" in err, (code, err)
+
+
+def test_colour_range(module, work):
+    """--color-range LO HI is the colour scale of every map: snapshot figures and panels."""
+    import matplotlib.pyplot as plt
+
+    directory = os.path.join(work, "colour_range")
+    plot_fixture.make_run(directory, steps=8)
+    code, err = run_options(module, directory, "--color-range", "5", "45", "--panels",
+                            "steps=0,4,end")
+    assert code == 0, err
+    assert os.path.isfile(os.path.join(directory, "figures", "panels.png"))
+    run = module.Run(directory)
+    for colour_range in ((5.0, 45.0), (-2.5, 120.0)):
+        scene = module.Scene(run, (0.0, 80.0), colour_range)
+        assert scene.levels[0] == colour_range[0] and scene.levels[-1] == colour_range[1], (
+            scene.levels)
+        for step in (0, 4, 8):
+            fig = plt.figure()
+            belief, _ = run.belief(step)
+            _, cbar = module.draw_state(fig, scene, step, "snapshot", belief, step)
+            low, high = cbar.ax.get_ylim()
+            assert abs(low - colour_range[0]) < 1e-9 and abs(high - colour_range[1]) < 1e-9, (
+                "step %d: colour bar %s, expected %s" % (step, (low, high), colour_range))
+            plt.close(fig)
+        panels = module.select_panels(run, "steps", [0, 4, "end"])
+        fig, axes, cbar = module.draw_panels(scene, panels, run.belief)
+        assert len(axes) == 3
+        assert np.allclose(cbar.ax.get_ylim(), colour_range), cbar.ax.get_ylim()
+        plt.close(fig)
+    # Default: the run's own range, which covers every belief drawn.
+    scene = module.Scene(run, (0.0, 80.0))
+    assert scene.levels[0] <= 0.0 and scene.levels[-1] >= 80.0, scene.levels
+    for flags, fragment in ((["--color-range", "40", "10"], "less than"),
+                            (["--color-range", "40,10"], "less than"),
+                            (["--color-range", "1"], "two numbers"),
+                            (["--color-range", "a", "b"], "two numbers")):
+        code, err = run_options(module, directory, *flags)
+        assert code == 2 and fragment in err, (flags, code, err)
+    code, err = run_options(module, directory, "--color-range=0,50")
+    assert code == 0, err
+
+
+def test_panels(module, work):
+    """--panels picks snapshots by trigger count, step or time, and names what exists."""
+    directory = os.path.join(work, "panels_bitstar")
+    info = plot_fixture.make_run(directory, steps=30)
+    assert info["triggers"] == [7, 17], info["triggers"]
+    old = os.path.join(work, "panels_bitstar_old")  # steps.csv without trigger_count
+    plot_fixture.make_run(old, steps=30, trigger_columns=False, gp_fields=False)
+    for source in (directory, old):
+        run = module.Run(source)
+        assert run.trigger_steps == [7, 17], (source, run.trigger_steps)
+        panels = module.select_panels(run, "triggers", [0, 1, 2, "end"])
+        assert [p["step"] for p in panels] == [0, 7, 17, 30], panels
+        assert [p["kind"] for p in panels] == ["initial", "snapshot", "snapshot", "final"]
+        assert panels[2]["title"].startswith("After 2 replanning triggers"), panels[2]
+    run = module.Run(directory)
+    assert [p["step"] for p in module.select_panels(run, "steps", [3, 12])] == [3, 12]
+    assert [p["step"] for p in module.select_panels(run, "times", [7.5, 30.0])] == [7, 30]
+    assert module.parse_panel_spec("triggers=0, 2,end") == ("triggers", [0, 2, "end"])
+    assert module.parse_panel_spec("times=1.5") == ("times", [1.5])
+
+    code, err = run_options(module, old, "--panels", "triggers=0,2,end")
+    assert code == 0, err
+    assert os.path.isfile(os.path.join(old, "figures", "panels.png"))
+    assert not os.path.exists(os.path.join(old, "figures", "gp_fields.png")), (
+        "gp_fields drawn without mean/sigma files")
+
+    fresh = os.path.join(work, "panels_unknown")
+    shutil.copytree(directory, fresh)
+    code, err = run_options(module, fresh, "--panels", "triggers=0,3")
+    assert code == 2, (code, err)
+    for fragment in ("triggers=0,3", "2 replanning triggers", "not 3",
+                     "0 (initial plan, step 0), 1 (step 7), 2 (step 17), end"):
+        assert fragment in err, "stderr %r lacks %r" % (err, fragment)
+    assert not os.path.exists(os.path.join(fresh, "figures")), "figures written anyway"
+    for flags, fragment in ((["--panels", "steps=99"], "step 99 is not a step"),
+                            (["--panels", "times=31"], "outside the run"),
+                            (["--panels", "frames=1"], "expected triggers="),
+                            (["--panels", "steps=1.5"], "neither an integer"),
+                            (["--panels", "steps=-1"], ">= 0")):
+        code, err = run_options(module, fresh, *flags)
+        assert code == 2 and fragment in err, (flags, code, err)
+
+    igpmp2 = os.path.join(work, "panels_igpmp2")
+    plot_fixture.make_run(igpmp2, steps=12, robot="car", planner="igpmp2")
+    code, err = run_options(module, igpmp2, "--panels", "triggers=1")
+    assert code == 2 and "no replanning triggers" in err and "steps=" in err, (code, err)
+    code, err = run_options(module, igpmp2, "--panels", "times=0,6,end")
+    assert code == 0, err
+    check_png(os.path.join(igpmp2, "figures", "panels.png"))
+
+
+def test_campaign_legend(work):
+    """plot_campaign.py's planning-time figure names every variant, also those without timed
+    replans; --format writes each figure in each format."""
+    import matplotlib.pyplot as plt
+
+    module = load_plot_module(CAMPAIGN_SCRIPT, "plot_campaign")
+    directory = os.path.join(work, "campaign")
+    variants = plot_fixture.make_campaign(directory)
+    campaign = module.Campaign(directory)
+    fig = module.plot_timing(campaign)
+    labels = [text.get_text() for text in fig.axes[0].get_legend().get_texts()]
+    plt.close(fig)
+    for variant in variants:
+        assert any(label == variant or label.startswith(variant + " (") for label in labels), (
+            "variant %s missing from the legend %s" % (variant, labels))
+    assert "never (no replans)" in labels, labels
+    assert "broken (no completed runs)" in labels, labels
+    result = subprocess.run([sys.executable, CAMPAIGN_SCRIPT, directory, "--quiet", "--format",
+                             "svg,pdf"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            universal_newlines=True, timeout=600)
+    assert result.returncode == 0, result.stderr
+    for name in ("exposure", "path_length_ratio", "planning_time_vs_samples",
+                 "safety_vs_length"):
+        check_svg(os.path.join(directory, "figures", name + ".svg"))
+        check_pdf(os.path.join(directory, "figures", name + ".pdf"))
+        assert not os.path.exists(os.path.join(directory, "figures", name + ".png"))
+    result = subprocess.run([sys.executable, CAMPAIGN_SCRIPT, directory, "--format", "jpg"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            universal_newlines=True, timeout=600)
+    assert result.returncode == 2 and "jpg" in result.stderr, result.stderr
+
 
 def plot_fixture_snapshot(directory):
     with open(os.path.join(directory, "run.json")) as stream:
@@ -277,6 +475,14 @@ def main():
         tests.append(("car robot with iGPMP2", lambda: test_car_igpmp2(work)))
         tests.append(("bad inputs exit 2 naming the file",
                       lambda: test_bad_inputs(state["dir"], work, module)))
+        tests.append(("--format png,pdf,svg: valid, deterministic files",
+                      lambda: test_formats(work)))
+        tests.append(("--color-range: one colour scale on every map",
+                      lambda: test_colour_range(module, work)))
+        tests.append(("--panels by trigger, step and time; unknown ones named",
+                      lambda: test_panels(module, work)))
+        tests.append(("campaign planning-time legend names every variant; --format",
+                      lambda: test_campaign_legend(work)))
         failures = 0
         for name, test in tests:
             try:
