@@ -13,6 +13,9 @@ packages=(
   nlohmann-json3-dev                               # metrics.json read/write
   libcli11-dev                                     # command-line parsing
   python3 python3-matplotlib python3-numpy         # figures and animations
+  # The riskplan Python module and its tests: pybind11 is Debian's standard binding generator
+  # (writing a CPython C-API layer ourselves would be more code and more bugs).
+  pybind11-dev python3-dev python3-pytest
   clang libclang-rt-14-dev                         # fuzz targets (libFuzzer, .ci/run)
 )
 
