@@ -2,6 +2,7 @@
 """Figures of one riskplan campaign directory (what `riskplan campaign CONFIG --out DIR` writes).
 
 Usage:  /usr/bin/python3 apps/plot_campaign.py DIR [--out FIGDIR] [--prefix NAME] [--quiet]
+                                                  [--format png|pdf|svg[,...]]
 
 Needs Debian's python3-matplotlib and python3-numpy (hence /usr/bin/python3). Runs headless.
 Exit status: 0 on success, 2 when DIR or a file in it is missing or malformed (the message
@@ -16,21 +17,23 @@ INPUTS (docs/campaigns.md describes every column)
   DIR/steps.csv      one row per step; used: variant, replanned, num_samples,
                      planning_time_ms
 
-OUTPUTS (in FIGDIR, default DIR/figures; file names prefixed with NAME_ when --prefix is given)
+OUTPUTS (in FIGDIR, default DIR/figures; file names prefixed with NAME_ when --prefix is given;
+each in every format of --format, default png, shown as .png below)
   exposure.png                 max true hazard along the executed path per episode, one
                                box + strip per variant, the α line dashed
   path_length_ratio.png        path length / the oracle's in the same episode, per variant
                                (episodes where both reached the goal); only with an oracle
   planning_time_vs_samples.png planning time of the (re)plans against the number of GP
                                samples they were made with, per variant (log scale): median
-                               and quartiles per bin of samples; the oracle's single plan is
-                               left out
+                               and quartiles per bin of samples; every variant is in the
+                               legend, one without timed replans (the oracle's single plan
+                               on the truth, a variant that never replanned) marked so
   safety_vs_length.png         the trade-off, one point per variant: the share of episodes
                                with max g > α (95 % Wilson interval) against the median path
                                length / the oracle's, the goal share in the legend; only
                                with an oracle
 Figures are deterministic apart from the timing data they show: no timestamps, no Software
-tag in the PNGs.
+or Creator tag in the files.
 """
 
 import argparse
@@ -58,6 +61,7 @@ ALPHA_COLOUR = "0.30"
 PLANNER_COLOURS = {"igpmp2": "#1f77b4", "bitstar": "#2ca02c", "oracle": "#7f7f7f"}
 VARIANT_PALETTE = ["#1f77b4", "#ff7f0e", "#9467bd", "#d62728", "#2ca02c", "#8c564b",
                    "#e377c2", "#17becf", "#bcbd22"]
+FIGURE_FORMATS = ("png", "pdf", "svg")
 JITTER_SEED = 7  # strip-plot jitter: fixed, so the figure only changes with the data
 
 
@@ -159,8 +163,35 @@ def colour(campaign, index):
     return VARIANT_PALETTE[index % len(VARIANT_PALETTE)]
 
 
-def save_png(fig, path):
-    fig.savefig(path, dpi=FIGURE_DPI, metadata={"Software": None})
+def figure_metadata(fmt):
+    """No timestamps or software tags: the same data give the same bytes."""
+    if fmt == "pdf":
+        return {"Creator": None, "Producer": None, "CreationDate": None}
+    if fmt == "svg":
+        return {"Creator": None, "Date": None}
+    return {"Software": None}
+
+
+def save_figure(fig, stem, formats):
+    """Writes stem.<fmt> for each format; returns the paths."""
+    paths = []
+    for fmt in formats:
+        path = "%s.%s" % (stem, fmt)
+        fig.savefig(path, format=fmt, dpi=FIGURE_DPI, metadata=figure_metadata(fmt))
+        paths.append(path)
+    return paths
+
+
+def parse_formats(text):
+    """"png,svg" -> ["png", "svg"]; ValueError for anything but png, pdf, svg."""
+    formats = []
+    for token in text.split(","):
+        token = token.strip().lower()
+        if token not in FIGURE_FORMATS:
+            raise ValueError("'%s' is not one of %s" % (token, ", ".join(FIGURE_FORMATS)))
+        if token not in formats:
+            formats.append(token)
+    return formats
 
 
 def strip_box(ax, campaign, values_by_variant, variants):
@@ -185,7 +216,7 @@ def strip_box(ax, campaign, values_by_variant, variants):
     ax.grid(axis="y", color="0.9")
 
 
-def plot_exposure(campaign, path):
+def plot_exposure(campaign):
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     strip_box(ax, campaign, campaign.max_hazard, campaign.variants)
     ax.axhline(campaign.alpha, color=ALPHA_COLOUR, linestyle="--", linewidth=1.0,
@@ -195,11 +226,10 @@ def plot_exposure(campaign, path):
     ax.set_ylim(bottom=0.0)
     ax.legend(loc="upper right", fontsize=8, frameon=False)
     fig.tight_layout()
-    save_png(fig, path)
-    plt.close(fig)
+    return fig
 
 
-def plot_ratio(campaign, path):
+def plot_ratio(campaign):
     variants = [v for v in campaign.variants if v != campaign.oracle]
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     strip_box(ax, campaign, campaign.ratio, variants)
@@ -209,8 +239,7 @@ def plot_ratio(campaign, path):
                  campaign.name, fontsize=10)
     ax.legend(loc="upper right", fontsize=8, frameon=False)
     fig.tight_layout()
-    save_png(fig, path)
-    plt.close(fig)
+    return fig
 
 
 def wilson(successes, trials, z=1.96):
@@ -224,7 +253,7 @@ def wilson(successes, trials, z=1.96):
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
-def plot_tradeoff(campaign, path):
+def plot_tradeoff(campaign):
     """Safety against length: where each variant sits on the trade-off."""
     variants = [v for v in campaign.variants if v != campaign.oracle]
     fig, ax = plt.subplots(figsize=(6.4, 5.0))
@@ -250,23 +279,35 @@ def plot_tradeoff(campaign, path):
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=7.5,
               frameon=False)
     fig.tight_layout()
-    save_png(fig, path)
-    plt.close(fig)
+    return fig
 
 
-def plot_timing(campaign, path):
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+def timing_series(campaign, variant):
+    """(GP samples, planning ms) of the variant's timed replans: finite, positive times."""
+    samples, ms = (np.asarray(a, dtype=float) for a in campaign.timing[variant])
+    keep = np.isfinite(samples) & np.isfinite(ms) & (ms > 0)
+    return samples[keep], ms[keep]
+
+
+def plot_timing(campaign):
+    """Every variant is named in the legend: one without a timed replan (the oracle plans once
+    on the truth; a variant whose runs all failed, or which never replanned) gets an entry
+    saying so instead of vanishing from the figure."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
     drawn = False
     for index, variant in enumerate(campaign.variants):
+        c = colour(campaign, index)
         if variant == campaign.oracle:
+            ax.plot([], [], color=c, linestyle=":", linewidth=1.6,
+                    label="%s (plans once on the truth, not drawn)" % variant)
             continue
-        samples, ms = (np.asarray(a, dtype=float) for a in campaign.timing[variant])
-        keep = np.isfinite(samples) & np.isfinite(ms) & (ms > 0)
-        samples, ms = samples[keep], ms[keep]
+        samples, ms = timing_series(campaign, variant)
         if not samples.size:
+            why = "no replans" if campaign.max_hazard[variant] else "no completed runs"
+            ax.plot([], [], color=c, linestyle=":", linewidth=1.6,
+                    label="%s (%s)" % (variant, why))
             continue
         drawn = True
-        c = colour(campaign, index)
         # Median and interquartile range per bin of GP size (equal-width bins over the
         # variant's range); sparse bins are left out.
         edges = np.linspace(samples.min(), samples.max() + 1,
@@ -287,18 +328,19 @@ def plot_timing(campaign, path):
             ax.scatter(samples, ms, s=8, color=c, label=variant)
     if drawn:
         ax.set_yscale("log")
-        ax.legend(fontsize=7, frameon=False, ncol=2, loc="upper left")
     else:
         ax.text(0.5, 0.5, "no replanning steps", ha="center", va="center",
                 transform=ax.transAxes)
+    # Below the axes, so that no entry hides a curve.
+    ax.legend(fontsize=7, frameon=False, ncol=3, loc="upper center",
+              bbox_to_anchor=(0.5, -0.16))
     ax.set_xlabel("GP samples at planning time")
     ax.set_ylabel("planning time (ms, wall clock)")
     ax.set_title("%s: planning time against GP size (median, quartiles)" % campaign.name,
                  fontsize=10)
     ax.grid(color="0.92")
     fig.tight_layout()
-    save_png(fig, path)
-    plt.close(fig)
+    return fig
 
 
 def parse_args(argv):
@@ -308,7 +350,15 @@ def parse_args(argv):
     parser.add_argument("--out", help="directory for the figures (default DIR/figures)")
     parser.add_argument("--prefix", default="", help="prefix of the figure file names")
     parser.add_argument("--quiet", action="store_true", help="print nothing on success")
-    return parser.parse_args(argv)
+    parser.add_argument("--format", default="png", metavar="FMT[,FMT]",
+                        help="figure file format(s): png, pdf, svg, comma-separated "
+                        "(default png)")
+    args = parser.parse_args(argv)
+    try:
+        args.formats = parse_formats(args.format)
+    except ValueError as error:
+        parser.error("--format: %s" % error)
+    return args
 
 
 def main(argv=None):
@@ -322,16 +372,17 @@ def main(argv=None):
     out = args.out or os.path.join(args.directory, "figures")
     os.makedirs(out, exist_ok=True)
     prefix = args.prefix + "_" if args.prefix else ""
-    jobs = [("exposure.png", plot_exposure)]
+    jobs = [("exposure", plot_exposure)]
     if campaign.oracle:
-        jobs.append(("path_length_ratio.png", plot_ratio))
-    jobs.append(("planning_time_vs_samples.png", plot_timing))
+        jobs.append(("path_length_ratio", plot_ratio))
+    jobs.append(("planning_time_vs_samples", plot_timing))
     if campaign.oracle:
-        jobs.append(("safety_vs_length.png", plot_tradeoff))
+        jobs.append(("safety_vs_length", plot_tradeoff))
     for name, plot in jobs:
-        path = os.path.join(out, prefix + name)
-        plot(campaign, path)
-        say("%s: %s" % (PROG, path))
+        fig = plot(campaign)
+        paths = save_figure(fig, os.path.join(out, prefix + name), args.formats)
+        plt.close(fig)
+        say("%s: %s" % (PROG, ", ".join(paths)))
     return 0
 
 
