@@ -42,10 +42,15 @@ bool isRunFileName(const std::string& name) {
     }
     return true;
   };
+  for (const char* figure : {".png", ".pdf", ".svg"}) {  // plot_run.py --format
+    for (const char* stem : {"initial", "final", "summary", "panels", "gp_fields"}) {
+      if (name == std::string(stem) + figure) return true;
+    }
+    if (numbered("step_", figure)) return true;
+  }
   return name == "grid.json" || name == "true_hazard.csv" || name == "sdf.csv" ||
-         name == "initial.png" || name == "final.png" || name == "summary.png" ||
-         numbered("belief_step_", ".csv") || numbered("plan_step_", ".csv") ||
-         numbered("step_", ".png");
+         numbered("belief_step_", ".csv") || numbered("mean_step_", ".csv") ||
+         numbered("sigma_step_", ".csv") || numbered("plan_step_", ".csv");
 }
 
 // Whether run.json was written by riskplan (its keys), read before --force removes it.
@@ -277,6 +282,7 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
   bool animation_written = false;
   if (options.plots) {
     std::vector<std::string> command = {options.python, options.plot_script, options.out_dir};
+    command.insert(command.end(), options.plot_arguments.begin(), options.plot_arguments.end());
     if (options.quiet) command.push_back("--quiet");
     if (!options.quiet) out << "drawing figures\n" << std::flush;
     const fs::path root(options.out_dir);

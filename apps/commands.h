@@ -9,6 +9,7 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace riskplan {
 
@@ -25,6 +26,8 @@ struct ReplayCommandOptions {
   std::string campaign_variant;     // required with campaign_episode
   std::string plot_script;          // apps/plot_run.py
   std::string python = "/usr/bin/python3";
+  // Passed to plot_script after the run directory (--format pdf, --color-range LO HI).
+  std::vector<std::string> plot_arguments;
 };
 
 int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::ostream& err);

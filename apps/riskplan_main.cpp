@@ -73,6 +73,35 @@ std::string unknownWord(int argc, char** argv, const std::vector<CLI::App*>& sub
   return "";
 }
 
+// --figure-format: png, pdf or svg, several comma-separated (plot_run.py / plot_campaign.py
+// --format).
+const CLI::Validator kFigureFormats(
+    [](std::string& value) {
+      std::string::size_type begin = 0;
+      while (true) {
+        const std::string::size_type end = value.find(',', begin);
+        const std::string item = value.substr(begin, end - begin);
+        if (item != "png" && item != "pdf" && item != "svg") {
+          return "'" + item + "' is not a figure format (png, pdf, svg; several comma-separated)";
+        }
+        if (end == std::string::npos) return std::string();
+        begin = end + 1;
+      }
+    },
+    "png|pdf|svg[,...]");
+
+// --color-range LO,HI (or LO HI) as plot_run.py arguments; "" when LO < HI, else the message.
+std::string colourRangeArguments(const std::vector<double>& range, std::vector<std::string>* out) {
+  if (range.empty()) return "";
+  if (range.size() != 2 || !(range[0] < range[1])) {
+    return "--color-range: LO (" + riskplan::formatSignificant(range.front(), 9) +
+           ") must be less than HI (" + riskplan::formatSignificant(range.back(), 9) + ")";
+  }
+  *out = {"--color-range", riskplan::formatSignificant(range[0], 17),
+          riskplan::formatSignificant(range[1], 17)};
+  return "";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -104,6 +133,16 @@ int main(int argc, char** argv) {
                          "with --episode: the campaign variant to replay it with")
       ->needs(episode_option);
   episode_option->needs(replay_cmd->get_option("--variant"));
+  std::string replay_formats;
+  std::vector<double> replay_colour_range;
+  replay_cmd->add_option("--figure-format", replay_formats,
+                         "figure file format(s): png, pdf, svg, comma-separated (default png)")
+      ->check(kFigureFormats);
+  replay_cmd->add_option("--color-range", replay_colour_range,
+                         "LO,HI: one colour scale for every map, in hazard units (default: the "
+                         "run's own range)")
+      ->delimiter(',')
+      ->expected(2);
 
   std::string validate_path;
   CLI::App* validate_cmd = app.add_subcommand("validate", "check a scenario file without running it");
@@ -155,6 +194,15 @@ int main(int argc, char** argv) {
   }
   if (*replay_cmd) {
     replay.plots = !no_plots;
+    if (!replay_formats.empty()) replay.plot_arguments = {"--format", replay_formats};
+    std::vector<std::string> range_arguments;
+    if (const std::string problem = colourRangeArguments(replay_colour_range, &range_arguments);
+        !problem.empty()) {
+      std::cerr << "riskplan replay: " << problem << "\n";
+      return 2;
+    }
+    replay.plot_arguments.insert(replay.plot_arguments.end(), range_arguments.begin(),
+                                 range_arguments.end());
     if (risk_off) replay.risk_enabled = false;
     if (replay_cmd->count("--episode")) replay.campaign_episode = replay_episode;
     return riskplan::replayCommand(replay, std::cout, std::cerr);

@@ -14,6 +14,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -35,8 +37,9 @@ std::string memoryCap() {
   return "ulimit -v 2048000; ";
 }
 
-CliRun run(const std::string& arguments) {
-  const std::string command = memoryCap() + std::string(RISKPLAN_CLI) + " " + arguments + " 2>&1";
+CliRun run(const std::string& arguments, const std::string& environment = "") {
+  const std::string command =
+      memoryCap() + environment + std::string(RISKPLAN_CLI) + " " + arguments + " 2>&1";
   CliRun result;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;
@@ -193,6 +196,37 @@ TEST(Cli, ReplayWritesTheRunDirectoryAndProgress) {
   EXPECT_EQ(quiet.status, 0);
   EXPECT_EQ(quiet.output, "") << "--quiet silences progress";
   fs::remove_all(out);
+}
+
+TEST(Cli, FigureFormatAndColourRangeAreCheckedAndPassedToThePlotter) {
+  const fs::path out = freshDirectory("figure_options");
+  for (const auto& [arguments, fragment] : std::vector<std::pair<std::string, std::string>>{
+           {"--figure-format tiff", "'tiff' is not a figure format"},
+           {"--figure-format png,gif", "'gif' is not a figure format"},
+           {"--color-range 40,10", "LO (40) must be less than HI (10)"},
+           {"--color-range 5", "--color-range"}}) {
+    const CliRun r = run("replay '" + kScenario + "' --out '" + out.string() + "' " + arguments);
+    EXPECT_EQ(r.status, 2) << arguments << ": " << r.output;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << arguments << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << arguments << ": checked before the run";
+  }
+  // A stand-in plotter that records its arguments shows what replay passes on.
+  const fs::path stub = freshDirectory("figure_options_stub");
+  fs::create_directories(stub);
+  {
+    std::ofstream script(stub / "plot.py");
+    script << "import os, sys\n"
+              "os.makedirs(os.path.join(sys.argv[1], 'figures'), exist_ok=True)\n"
+              "open(os.path.join(sys.argv[1], 'figures', 'args.txt'), 'w')"
+              ".write(' '.join(sys.argv[2:]))\n";
+  }
+  const CliRun r = run("replay '" + kScenario + "' --out '" + out.string() +
+                       "' --quiet --figure-format pdf,svg --color-range=-5,40",
+                       "RISKPLAN_PLOT_SCRIPT='" + (stub / "plot.py").string() + "' ");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(readFile(out / "figures" / "args.txt"), "--format pdf,svg --color-range -5 40 --quiet");
+  fs::remove_all(out);
+  fs::remove_all(stub);
 }
 
 }  // namespace
