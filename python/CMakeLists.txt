@@ -56,6 +56,10 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/install/_paths.py
 add_custom_target(riskplan_python_files ALL DEPENDS ${riskplan_python_copies})
 add_dependencies(riskplan_python riskplan_python_files)
 
+# With -DBUILD_SHARED_LIBS=ON the extension finds the installed libriskplan relative to itself.
+file(RELATIVE_PATH riskplan_python_to_lib
+     ${CMAKE_INSTALL_PREFIX}/${RISKPLAN_PYTHON_INSTALL_DIR}/riskplan ${CMAKE_INSTALL_FULL_LIBDIR})
+set_target_properties(riskplan_python PROPERTIES INSTALL_RPATH "$ORIGIN/${riskplan_python_to_lib}")
 install(TARGETS riskplan_python LIBRARY DESTINATION ${RISKPLAN_PYTHON_INSTALL_DIR}/riskplan)
 install(FILES ${riskplan_python_files} ${CMAKE_CURRENT_BINARY_DIR}/install/_paths.py
         DESTINATION ${RISKPLAN_PYTHON_INSTALL_DIR}/riskplan)
@@ -78,7 +82,9 @@ if(RISKPLAN_BUILD_TESTS)
   foreach(test_file IN LISTS riskplan_python_tests)
     get_filename_component(name ${test_file} NAME_WE)
     add_test(NAME python_${name}
-             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+             # One temporary root per test file: ctest -j runs them side by side.
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest/${name} ${test_file}
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(python_${name} PROPERTIES ENVIRONMENT "${riskplan_python_env}"
                                                    TIMEOUT 600)

@@ -99,3 +99,46 @@ def test_progress_callback_and_its_exception():
 
     with pytest.raises(Stop, match="enough"):
         riskplan.run_episode(scenario, progress=stop)
+
+
+def test_runs_in_threads_release_the_gil(episode):
+    """Two episodes in two Python threads at once (the GIL is released while they run) give
+    the single-threaded metrics."""
+    import threading
+
+    results = [None, None]
+
+    def run(i):
+        results[i] = riskplan.run_episode(str(SOURCE_ON_LINE)).metrics
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results == [episode.metrics, episode.metrics]
+
+
+def test_ctrl_c_stops_an_episode(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "interrupted.py"
+    script.write_text(
+        "import signal, sys, riskplan\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "print('started', flush=True)\n"
+        "try:\n"
+        f"    riskplan.run_episode({str(SCENARIOS / 'experiment2_car.yaml')!r})\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+        "    sys.exit(42)\n"
+        "print('finished', flush=True)\n")
+    child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(1.0)  # inside the episode (it takes several seconds)
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=120)
+    assert child.returncode == 42 and out.strip() == "interrupted"
