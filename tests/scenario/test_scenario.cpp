@@ -99,7 +99,10 @@ TEST(ScenarioGood, MinimalFixtureTakesTheDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(s.sensor.noise_variance, 0.5);
   EXPECT_DOUBLE_EQ(s.sensor.spacing, 0.0);
   const GpHyperparameters gp_defaults;
-  EXPECT_DOUBLE_EQ(s.gp.hyperparameters.signal_variance, gp_defaults.signal_variance);
+  // Not the library's 400: the scenario default keeps the prior risk of unexplored space under
+  // the default α, so a scenario that leaves gp out can move (docs/scenarios.md, gp).
+  EXPECT_DOUBLE_EQ(s.gp.hyperparameters.signal_variance, 196.0);
+  EXPECT_LT(priorRisk(s), s.risk.cost.alpha);
   EXPECT_DOUBLE_EQ(s.gp.hyperparameters.length_scale, gp_defaults.length_scale);
   EXPECT_DOUBLE_EQ(s.gp.hyperparameters.noise_variance, s.sensor.noise_variance);
   EXPECT_EQ(s.gp.fit_period, 0);

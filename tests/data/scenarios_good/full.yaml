@@ -32,7 +32,7 @@ hazard:
 sensor: {noise_variance: 0.3, spacing: 0.2}
 gp: {signal_variance: 200, length_scale: 1.5, noise_variance: 0.4, fit_period: 10}
 risk:
-  enabled: false
+  enabled: false  # risk-unaware: replay exits 1 by design, its max g is above expect.max_hazard
   metric: var
   beta: 0.2
   alpha: 10

@@ -77,7 +77,15 @@ struct ScenarioSensor {
 
 // `gp:`
 struct ScenarioGp {
-  GpHyperparameters hyperparameters;  // noise_variance defaults to sensor.noise_variance
+  // noise_variance defaults to sensor.noise_variance. s_f² defaults to 196, not the library's
+  // 400: with the default α = 30 and CVaR at β = 0.05 the prior risk of unexplored space is
+  // then 2.06·14 = 28.9 < α, so a scenario that leaves gp out can move (400 gives 41.3 > α:
+  // every unsensed place counts as unsafe and the robot creeps until its time is up).
+  GpHyperparameters hyperparameters = [] {
+    GpHyperparameters defaults;
+    defaults.signal_variance = 196.0;
+    return defaults;
+  }();
   int fit_period = 0;                 // 0: fixed hyperparameters; k > 0: refit every k samples
 };
 
