@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <ostream>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <new>
 #include <set>
@@ -135,9 +136,14 @@ std::set<std::string> entriesOf(const fs::path& root, const std::string& directo
   return names;
 }
 
-Scenario loadChecked(const std::string& path, std::ostream& err) {
+// The world built to validate the start and goal is handed out through `world` (if given),
+// so that the run does not build it again.
+Scenario loadChecked(const std::string& path, std::ostream& err,
+                     std::shared_ptr<const World>* world = nullptr) {
   Scenario scenario = loadScenario(path);
-  validateScenario(scenario, buildWorld(scenario));
+  auto built = std::make_shared<const World>(buildWorld(scenario));
+  validateScenario(scenario, *built);
+  if (world) *world = std::move(built);
   for (const std::string& warning : scenarioWarnings(scenario)) err << warning << "\n";
   return scenario;
 }
@@ -146,7 +152,8 @@ Scenario loadChecked(const std::string& path, std::ostream& err) {
 // goal validated on its world. Throws std::invalid_argument for an episode or variant the
 // campaign does not have.
 Scenario campaignEpisodeScenario(const std::string& path, int episode,
-                                 const std::string& variant_name) {
+                                 const std::string& variant_name,
+                                 std::shared_ptr<const World>* world = nullptr) {
   const CampaignConfig config = loadCampaign(path);
   if (episode < 0 || episode >= config.episodes) {
     throw std::invalid_argument("--episode " + std::to_string(episode) + " is outside [0, " +
@@ -165,7 +172,9 @@ Scenario campaignEpisodeScenario(const std::string& path, int episode,
                                   ": the oracle is replayed only inside a campaign");
     }
     Scenario scenario = variantScenario(config, episodeScenario(config, episode), v);
-    validateScenario(scenario, buildWorld(scenario));
+    auto built = std::make_shared<const World>(buildWorld(scenario));
+    validateScenario(scenario, *built);
+    if (world) *world = std::move(built);
     return scenario;
   }
   throw std::invalid_argument("--variant '" + variant_name + "' is not a variant of " + path +
@@ -228,12 +237,13 @@ int validateCommand(const std::string& scenario_path, std::ostream& out, std::os
 
 int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::ostream& err) {
   Scenario scenario;
+  std::shared_ptr<const World> world;  // built once: validated on, then run on
   try {
     if (options.campaign_episode) {
       scenario = campaignEpisodeScenario(options.scenario_path, *options.campaign_episode,
-                                         options.campaign_variant);
+                                         options.campaign_variant, &world);
     } else {
-      scenario = loadChecked(options.scenario_path, err);
+      scenario = loadChecked(options.scenario_path, err, &world);
     }
   } catch (...) {
     return reportInputError(err, "replay", options.scenario_path);
@@ -254,6 +264,7 @@ int replayCommand(const ReplayCommandOptions& options, std::ostream& out, std::o
   replay.out_dir = options.out_dir;
   replay.figures_to_follow = options.plots;
   replay.overrides.risk_enabled = options.risk_enabled;
+  replay.overrides.world = world;
   if (!options.quiet) replay.progress = [&out](const std::string& line) { out << line << "\n" << std::flush; };
 
   EpisodeResult result;

@@ -296,7 +296,9 @@ EpisodeResult runOracleEpisode(const Scenario& scenario, const OracleSettings& s
 
   // The run itself is the scenario runner's loop with this planner; its readings go to the
   // runner's GP, which only the per-step records read.
-  ScenarioSetup setup = setupScenario(scenario);
+  ScenarioOverrides built;
+  built.world = world;
+  ScenarioSetup setup = setupScenario(scenario, built);
   EpisodeSettings episode = setup.episode;
   episode.gp_fit_period = 0;
   OraclePlanner planner(world, robot, optimizerSettings(scenario, robot.configurationDim()), truth,

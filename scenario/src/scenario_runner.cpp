@@ -179,7 +179,8 @@ PlanCheckSettings planCheckSettings(const Scenario& s) {
 }
 
 ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& overrides) {
-  ScenarioSetup setup{std::make_shared<const World>(buildWorld(scenario)),
+  ScenarioSetup setup{overrides.world ? overrides.world
+                                      : std::make_shared<const World>(buildWorld(scenario)),
                       buildRobot(scenario),
                       HazardField(scenario.hazard_sources, scenario.hazard_prior_sample),
                       nullptr, nullptr, nullptr, nullptr, nullptr, {}, {}};

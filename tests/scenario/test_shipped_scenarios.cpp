@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -102,6 +103,17 @@ TEST(ShippedScenarios, SameScenarioAndSeedGiveIdenticalMetrics) {
               metricsToJson(runScenario(scenario).metrics))
         << name;
   }
+}
+
+// A caller that built the world to validate the scenario hands it to the run: the run uses
+// that world (not a second build) and its outcome is the same as when it builds its own.
+TEST(ShippedScenarios, ARunTakesTheWorldItsCallerBuiltAndGivesTheSameMetrics) {
+  const Scenario scenario = load("source_on_line");
+  ScenarioOverrides built;
+  built.world = std::make_shared<const World>(buildWorld(scenario));
+  EXPECT_EQ(setupScenario(scenario, built).world.get(), built.world.get());
+  EXPECT_EQ(metricsToJson(runScenario(scenario, built).metrics),
+            metricsToJson(runScenario(scenario).metrics));
 }
 
 }  // namespace
