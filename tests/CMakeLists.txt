@@ -42,3 +42,28 @@ add_test(NAME docs_snippet_load_run_print
          COMMAND docs_snippet_load_run_print ${PROJECT_SOURCE_DIR}/data/scenarios/source_on_line.yaml)
 # Its exit status is the outcome: 0 only for goal reached, no collision and max g ≤ α.
 set_tests_properties(docs_snippet_load_run_print PROPERTIES TIMEOUT 300)
+
+# The C++ fragments the docs show (not whole programs), compiled against the public headers:
+# a fragment that stops compiling fails the build (tests/docs/extract_cpp_fragments.py).
+file(GLOB docs_markdown CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/README.md ${docs_markdown})
+execute_process(
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/docs/extract_cpp_fragments.py
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/docs_fragments.cpp
+  RESULT_VARIABLE docs_fragments_result)
+if(NOT docs_fragments_result EQUAL 0)
+  message(FATAL_ERROR "tests/docs/extract_cpp_fragments.py failed")
+endif()
+add_library(docs_fragments OBJECT ${CMAKE_CURRENT_BINARY_DIR}/docs_fragments.cpp)
+target_link_libraries(docs_fragments PRIVATE riskplan::riskplan)
+
+# Every command and example of README.md and docs/*.md, run as written from a scratch copy of
+# the tree (tests/docs/run_doc_examples.py says what counts and the two adjustments). Release
+# only: under the sanitizers the documented runs take too long, and the commands are the same.
+if(NOT RISKPLAN_SANITIZE)
+  add_test(NAME docs_examples
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/docs/run_doc_examples.py
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(docs_examples PROPERTIES TIMEOUT 1800)
+endif()
