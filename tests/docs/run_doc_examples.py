@@ -17,10 +17,13 @@ What counts as an example, by the fence's info string:
   ```cpp   compiled by tests/CMakeLists.txt (docs_fragments; the architecture program also runs),
            not here.
 
-Two adjustments, both stated here so that no one mistakes them for the commands:
+Three adjustments, all stated here so that no one mistakes them for the commands:
   - `riskplan campaign` runs (not --export) get `--episodes 1` (an existing --episodes is
     replaced): the documented campaigns take minutes to hours; the rest of each command is
     as written.
+  - Commands that configure or build `build` are not run (this test runs inside that build;
+    run_tests.sh configures it and builds every target): their -D options must be cache
+    entries of the build and their --target names targets of it.
   - Commands that CI itself runs as written (.ci/run: the README's two newcomer commands and
     the fuzz build) are not run again here; the test checks that .ci/run really contains them.
 
@@ -105,6 +108,35 @@ def run_by_ci(command):
     return None
 
 
+def build_command_check(command):
+    """A check for a documented command that configures or builds `build`, else None.
+
+    The test runs inside that build directory, so it does not configure or build it again
+    (run_tests.sh, which CI runs, configures it and builds every target). Instead it checks
+    what the command names: every -D option is a cache entry of the build, every --target
+    is one of its targets."""
+    bare = normalised(command.split("  #")[0])
+    words = bare.split()
+    if not words or words[0] != "cmake" or "build" not in words:
+        return None
+    if "build-fuzz" in bare:
+        return None
+    checks = []
+    for word in words:
+        if word.startswith("-D") and "=" in word:
+            name = word[2:].split("=")[0].split(":")[0]
+            checks.append("grep -q '^%s[:=]' build/CMakeCache.txt || "
+                          "{ echo 'not a cache entry of the build: %s'; false; }" % (name, name))
+    if "--target" in words:
+        targets = words[words.index("--target") + 1:]
+        targets = [t for t in targets if not t.startswith("-")]
+        checks.append("cmake --build build --target help > .targets")
+        for target in targets:
+            checks.append("grep -q '\\.\\.\\. %s$' .targets || "
+                          "{ echo 'not a target of the build: %s'; false; }" % (target, target))
+    return " && ".join("{ %s; }" % c for c in checks) if checks else "true"
+
+
 def capped_campaign(command):
     if not CAMPAIGN_RUN.search(command):
         return command
@@ -179,9 +211,15 @@ def main():
     yaml_index = 0
     for path in doc_files(source):
         rel = os.path.relpath(path, source)
+        python_session = ""
         for info, start, body in fenced_blocks(path):
             if info == "sh":
                 for line, command in shell_commands(start, body):
+                    build_check = build_command_check(command)
+                    if build_check is not None:
+                        examples.append(("%s:%d (build command, checked)" % (rel, line),
+                                         build_check, 0))
+                        continue
                     in_ci = run_by_ci(command)
                     if in_ci is not None:
                         if in_ci not in ci_text:
@@ -216,8 +254,10 @@ def main():
                         "--no-plots --quiet" % (name, text, name, name))
                     examples.append(("%s:%d (campaign variants)" % (rel, start), command, 0))
             elif info == "python":
-                text = "\n".join(body) + "\n"
-                command = "/usr/bin/python3 - <<'RISKPLAN_EOF'\n%sRISKPLAN_EOF" % text
+                # A file's python blocks read as one session: each runs after the ones before
+                # it (the later ones use the earlier imports and objects).
+                python_session += "\n".join(body) + "\n"
+                command = "/usr/bin/python3 - <<'RISKPLAN_EOF'\n%sRISKPLAN_EOF" % python_session
                 examples.append(("%s:%d (python)" % (rel, start), command, 0))
 
     examples = [e for e in examples if args.only in e[1] or args.only in e[0]]
