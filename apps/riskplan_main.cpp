@@ -55,19 +55,30 @@ std::string unknownWord(int argc, char** argv, const std::vector<CLI::App*>& sub
            hint(riskplan::closestName(argv[1], names), "") +
            "; subcommands: " + riskplan::joinNames(names);
   }
+  int first = 2;
+  std::string label = chosen->get_name();
+  if (argc > 2) {  // a subcommand's own subcommand (campaign merge)
+    for (const CLI::App* sub : chosen->get_subcommands({})) {
+      if (sub->get_name() == argv[2]) {
+        chosen = sub;
+        first = 3;
+        label += " " + sub->get_name();
+      }
+    }
+  }
   std::vector<std::string> options{"help"};
   for (const CLI::Option* option : chosen->get_options()) {
     for (const std::string& name : option->get_lnames()) options.push_back(name);
   }
-  for (int i = 2; i < argc; ++i) {
+  for (int i = first; i < argc; ++i) {
     const std::string word = argv[i];
     if (word == "--") break;
     if (word.rfind("--", 0) != 0) continue;
     const std::string name = word.substr(2, word.find('=') - 2);
     if (std::find(options.begin(), options.end(), name) == options.end()) {
-      return chosen->get_name() + ": unknown option '--" + name + "'" +
+      return label + ": unknown option '--" + name + "'" +
              hint(riskplan::closestName(name, options), "--") + "; run 'riskplan " +
-             chosen->get_name() + " --help' for its options";
+             label + " --help' for its options";
     }
   }
   return "";
@@ -162,7 +173,8 @@ int main(int argc, char** argv) {
   int campaign_episodes = 0;
   CLI::App* campaign_cmd = app.add_subcommand(
       "campaign", "run a campaign file's randomised episodes for every planner variant");
-  campaign_cmd->add_option("config", campaign.config_path, "campaign YAML file")->required();
+  // Not ->required(): `campaign merge DIR...` has none (checked below).
+  campaign_cmd->add_option("config", campaign.config_path, "campaign YAML file");
   campaign_cmd->add_option("--out", campaign.out_dir, "output directory (resumed if it holds "
                                                       "an earlier run of the same campaign)");
   int export_episode = 0;
@@ -180,6 +192,24 @@ int main(int argc, char** argv) {
   campaign_cmd->add_flag("--force", campaign.force, "discard earlier results in the directory");
   campaign_cmd->add_flag("--quiet", campaign.quiet, "no progress or summary output");
   campaign_cmd->add_flag("--no-plots", campaign_no_plots, "write data and summaries, no figures");
+  std::string campaign_shard;
+  campaign_cmd->add_option("--shard", campaign_shard,
+                           "K/N: run only the episodes i with i mod N = K (K from 0, as "
+                           "SLURM_ARRAY_TASK_ID); combine the shards with 'campaign merge'");
+
+  riskplan::CampaignMergeCommandOptions merge;
+  merge.plot_script = campaign.plot_script;
+  bool merge_no_plots = false;
+  CLI::App* merge_cmd = campaign_cmd->add_subcommand(
+      "merge", "combine shard directories of one campaign into the directory one run writes");
+  merge_cmd->add_option("shards", merge.inputs, "shard directories (--shard K/N runs)")
+      ->required();
+  merge_cmd->add_option("--out", merge.out_dir, "output directory (empty or new)")->required();
+  merge_cmd->add_option("--config", merge.config_path,
+                        "the campaign file (default: the one the shards recorded)");
+  merge_cmd->add_flag("--force", merge.force, "replace riskplan's files in a non-empty --out");
+  merge_cmd->add_flag("--quiet", merge.quiet, "no summary output");
+  merge_cmd->add_flag("--no-plots", merge_no_plots, "write data and summaries, no figures");
 
   const std::string unknown = unknownWord(argc, argv, {replay_cmd, validate_cmd, campaign_cmd});
   if (!unknown.empty()) {
@@ -207,7 +237,15 @@ int main(int argc, char** argv) {
     if (replay_cmd->count("--episode")) replay.campaign_episode = replay_episode;
     return riskplan::replayCommand(replay, std::cout, std::cerr);
   }
+  if (*merge_cmd) {
+    merge.plots = !merge_no_plots;
+    return riskplan::campaignMergeCommand(merge, std::cout, std::cerr);
+  }
   if (*campaign_cmd) {
+    if (campaign.config_path.empty()) {
+      std::cerr << "config is required\nRun with --help for more information.\n";
+      return 2;
+    }
     if (campaign_cmd->count("--export")) {
       return riskplan::exportEpisodeCommand(campaign.config_path, export_episode, export_variant,
                                             std::cout, std::cerr);
@@ -218,6 +256,7 @@ int main(int argc, char** argv) {
     }
     campaign.plots = !campaign_no_plots;
     if (campaign_cmd->count("--episodes")) campaign.episodes = campaign_episodes;
+    if (campaign_cmd->count("--shard")) campaign.shard = campaign_shard;
     campaign.tty = isatty(STDERR_FILENO) != 0;
     return riskplan::campaignCommand(campaign, std::cout, std::cerr);
   }

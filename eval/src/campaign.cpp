@@ -374,8 +374,10 @@ std::vector<VariantSummary> writeCampaignResults(const CampaignConfig& config, c
 }
 
 int plotCampaign(const std::string& python, const std::string& script, const std::string& dir,
-                 bool quiet, const std::string& who, std::ostream& err) {
+                 bool quiet, const std::string& who, std::ostream& err,
+                 const std::vector<std::string>& arguments) {
   std::vector<std::string> command = {python, script, dir};
+  command.insert(command.end(), arguments.begin(), arguments.end());
   if (quiet) command.push_back("--quiet");
   const fs::path figures = fs::path(dir) / kFigures;
   std::set<std::string> before;
@@ -693,9 +695,9 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
     config.episodes = *options.episodes;
   }
   CampaignShard shard;
-  if (!options.shard.empty()) {
+  if (options.shard) {
     try {
-      shard = parseCampaignShard(options.shard);
+      shard = parseCampaignShard(*options.shard);
     } catch (const std::invalid_argument& e) {
       err << "riskplan campaign: " << e.what() << "\n";
       return 2;
@@ -747,7 +749,8 @@ int campaignCommand(const CampaignCommandOptions& options, std::ostream& out, st
 
   if (options.plots) {
     const int status = plotCampaign(options.python, options.plot_script, options.out_dir,
-                                    options.quiet, "riskplan campaign", err);
+                                    options.quiet, "riskplan campaign", err,
+                                    options.plot_arguments);
     if (status != 0) return status;
   }
   if (report.errors) {

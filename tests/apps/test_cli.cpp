@@ -7,6 +7,7 @@
 
 #include <stdlib.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <cstdio>
@@ -227,6 +228,45 @@ TEST(Cli, FigureFormatAndColourRangeAreCheckedAndPassedToThePlotter) {
   EXPECT_EQ(readFile(out / "figures" / "args.txt"), "--format pdf,svg --color-range -5 40 --quiet");
   fs::remove_all(out);
   fs::remove_all(stub);
+}
+
+// --shard K/N and `campaign merge` (docs/campaigns.md#on-a-cluster): a bad shard is one line
+// and status 2 before anything runs; merge's usage errors likewise.
+TEST(Cli, BadShardsAndMergeUsageExitWith2) {
+  const std::string campaign = (kSource / "data" / "campaigns" / "point_small.yaml").string();
+  const fs::path out = freshDirectory("shard");
+  for (const std::string shard : {"3/3", "0/0", "2", "x/3", "1/-3"}) {
+    SCOPED_TRACE(shard);
+    const CliRun r = run("campaign '" + campaign + "' --out '" + out.string() + "' --shard '" +
+                         shard + "' --no-plots --quiet");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("riskplan campaign: --shard "), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  }
+  const CliRun k = run("campaign '" + campaign + "' --out '" + out.string() + "' --shard 3/3");
+  EXPECT_NE(k.output.find("K must be in [0, 2] (shards count from 0, as SLURM_ARRAY_TASK_ID)"),
+            std::string::npos)
+      << k.output;
+  EXPECT_FALSE(fs::exists(out / "episodes.csv"));
+
+  EXPECT_EQ(run("campaign").status, 2);
+  EXPECT_EQ(run("campaign merge --out '" + out.string() + "'").status, 2) << "no shards";
+  EXPECT_EQ(run("campaign merge '" + out.string() + "'").status, 2) << "--out is required";
+  const CliRun missing = run("campaign merge '" + (out / "nowhere").string() + "' --out '" +
+                             out.string() + "' --no-plots");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("riskplan campaign merge: '" + (out / "nowhere").string() +
+                                "' is not a directory"),
+            std::string::npos)
+      << missing.output;
+  const CliRun typo = run("campaign merge a b --otu x");
+  EXPECT_EQ(typo.status, 2);
+  EXPECT_NE(typo.output.find("campaign merge: unknown option '--otu' (did you mean '--out'?); "
+                             "run 'riskplan campaign merge --help'"),
+            std::string::npos)
+      << typo.output;
+  EXPECT_EQ(run("campaign merge --help").status, 0);
+  fs::remove_all(out);
 }
 
 }  // namespace

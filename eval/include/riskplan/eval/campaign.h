@@ -151,10 +151,12 @@ struct CampaignCommandOptions {
   bool force = false;
   bool quiet = false;
   bool plots = true;
-  std::string shard;        // "K/N": run only that shard (parseCampaignShard); "" the whole run
+  // "K/N": run only that shard (parseCampaignShard; "" is an error); none: the whole run.
+  std::optional<std::string> shard;
   bool tty = false;         // stderr is a terminal: one updating progress line instead of lines
   std::string plot_script;  // apps/plot_campaign.py
   std::string python = "/usr/bin/python3";
+  std::vector<std::string> plot_arguments;  // passed to plot_script after DIR (--format svg)
 };
 
 // `riskplan campaign CONFIG --out DIR`. Exit status: 0 done (runs whose episode could not
