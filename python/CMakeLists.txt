@@ -78,6 +78,7 @@ if(RISKPLAN_BUILD_TESTS)
       "RISKPLAN_CLI=$<TARGET_FILE:riskplan_cli>"
       "RISKPLAN_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
       "MPLBACKEND=Agg")
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/pytest)  # pytest makes only the last level
   file(GLOB riskplan_python_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
   foreach(test_file IN LISTS riskplan_python_tests)
     get_filename_component(name ${test_file} NAME_WE)
