@@ -323,7 +323,10 @@ def plot_timing(campaign):
                 high.append(q75)
         if centres:
             ax.fill_between(centres, low, high, color=c, alpha=0.15, linewidth=0)
-            ax.plot(centres, median, color=c, linewidth=1.6, label=variant)
+            # Markers where there are few bins: one bin alone is a line of no length, and
+            # the variant would look absent.
+            ax.plot(centres, median, color=c, linewidth=1.6, label=variant,
+                    marker="o" if len(centres) < 4 else None, markersize=4)
         else:
             ax.scatter(samples, ms, s=8, color=c, label=variant)
     if drawn:

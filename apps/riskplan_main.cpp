@@ -192,6 +192,10 @@ int main(int argc, char** argv) {
   campaign_cmd->add_flag("--force", campaign.force, "discard earlier results in the directory");
   campaign_cmd->add_flag("--quiet", campaign.quiet, "no progress or summary output");
   campaign_cmd->add_flag("--no-plots", campaign_no_plots, "write data and summaries, no figures");
+  std::string campaign_formats;
+  campaign_cmd->add_option("--figure-format", campaign_formats,
+                           "figure file format(s): png, pdf, svg, comma-separated (default png)")
+      ->check(kFigureFormats);
   std::string campaign_shard;
   campaign_cmd->add_option("--shard", campaign_shard,
                            "K/N: run only the episodes i with i mod N = K (K from 0, as "
@@ -255,6 +259,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     campaign.plots = !campaign_no_plots;
+    if (!campaign_formats.empty()) campaign.plot_arguments = {"--format", campaign_formats};
     if (campaign_cmd->count("--episodes")) campaign.episodes = campaign_episodes;
     if (campaign_cmd->count("--shard")) campaign.shard = campaign_shard;
     campaign.tty = isatty(STDERR_FILENO) != 0;

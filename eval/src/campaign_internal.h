@@ -73,9 +73,11 @@ std::vector<VariantSummary> writeCampaignResults(const CampaignConfig& config,
                                                  const std::string& timing_note,
                                                  const std::string& partial_note);
 
-// Runs apps/plot_campaign.py on dir, recording the figures it adds in the manifest. 0 on
-// success, 3 (with one line on err naming the command) when the plotter failed.
+// Runs apps/plot_campaign.py on dir (with `arguments` after it, e.g. --format svg), recording
+// the figures it adds in the manifest. 0 on success, 3 (with one line on err naming the
+// command) when the plotter failed.
 int plotCampaign(const std::string& python, const std::string& script, const std::string& dir,
-                 bool quiet, const std::string& who, std::ostream& err);
+                 bool quiet, const std::string& who, std::ostream& err,
+                 const std::vector<std::string>& arguments = {});
 
 }  // namespace riskplan::campaign_detail

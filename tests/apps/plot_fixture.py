@@ -241,13 +241,14 @@ def make_run(directory, steps=30, robot="point", planner="bitstar", seed=7, gp_f
 
 
 def make_campaign(directory, seed=3):
-    """A campaign directory (docs/campaigns.md) for plot_campaign.py: four variants, of which
-    "never" has no replanning step (its runs kept their first plan) and "broken" only failed
-    runs (error column set, no steps), plus the oracle. Returns the variant names."""
+    """A campaign directory (docs/campaigns.md) for plot_campaign.py: five variants, of which
+    "never" has no replanning step (its runs kept their first plan), "broken" only failed
+    runs (error column set, no steps) and "short" replans only at one GP size (one bin of
+    the timing figure), plus the oracle. Returns the variant names."""
     rng = np.random.default_rng(seed)
     os.makedirs(directory, exist_ok=True)
     variants = [("cvar", "igpmp2"), ("bitstar", "bitstar"), ("never", "igpmp2"),
-                ("broken", "igpmp2"), ("oracle", "oracle")]
+                ("broken", "igpmp2"), ("short", "igpmp2"), ("oracle", "oracle")]
     meta = {"name": "fixture_campaign", "alpha": ALPHA, "oracle": "oracle",
             "variants": [{"name": n, "planner": p, "setting": ""} for n, p in variants]}
     with open(os.path.join(directory, "campaign.json"), "w") as stream:
@@ -263,7 +264,8 @@ def make_campaign(directory, seed=3):
                 continue
             for step in range(25):
                 replanned = {"cvar": True, "bitstar": step % 6 == 0, "never": step == 0,
-                             "oracle": step == 0}[name]
+                             "short": step < 4, "oracle": step == 0}[name]
+                samples = 1 if name == "short" else step + 1
                 if name == "never" and step == 0:
                     ms = ""  # not timed: a plan kept from the start
                 elif replanned:
@@ -271,7 +273,7 @@ def make_campaign(directory, seed=3):
                                    (1.0 + rng.random()))
                 else:
                     ms = "%.4g" % (0.1 * rng.random())
-                steps.append((episode, name, step, step + 1, "1" if replanned else "0", ms))
+                steps.append((episode, name, step, samples, "1" if replanned else "0", ms))
     with open(os.path.join(directory, "episodes.csv"), "w") as stream:
         stream.write("episode,variant,error,max_true_hazard,path_length_ratio,goal_reached\n")
         for row in episodes:

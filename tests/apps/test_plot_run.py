@@ -431,6 +431,10 @@ def test_campaign_legend(work):
     campaign = module.Campaign(directory)
     fig = module.plot_timing(campaign)
     labels = [text.get_text() for text in fig.axes[0].get_legend().get_texts()]
+    # One bin of GP sizes: a median line of one point, visible only by its marker.
+    short = [line for line in fig.axes[0].get_lines() if line.get_label() == "short"]
+    assert len(short) == 1 and len(short[0].get_xdata()) == 1, short
+    assert short[0].get_marker() == "o", short[0].get_marker()
     plt.close(fig)
     for variant in variants:
         assert any(label == variant or label.startswith(variant + " (") for label in labels), (
