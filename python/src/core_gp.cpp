@@ -206,7 +206,8 @@ void bindGp(py::module_& m) {
               out.d_stddev.resize(n, 2);
             }
             {
-              py::gil_scoped_release release;  // const calls are thread-safe (gaussian_process.h)
+              // The GIL stays held: another Python thread could add a sample meanwhile, and
+              // the GP needs exclusive access for that (gaussian_process.h).
               for (Eigen::Index i = 0; i < n; ++i) {
                 const GpPrediction p = gp.predict(rows.row(i).transpose(), with_gradient);
                 out.mean(i) = p.mean;
@@ -259,10 +260,7 @@ void bindGp(py::module_& m) {
             if (lower) apply(*lower, bounds.lower);
             if (upper) apply(*upper, bounds.upper);
             GpFitReport report;
-            {
-              py::gil_scoped_release release;
-              report = gp.fitHyperparameters(bounds);
-            }
+            report = gp.fitHyperparameters(bounds);  // GIL held: the GP is being changed
             py::dict out;
             out["initial"] = hyperparameterDict(report.initial);
             out["fitted"] = hyperparameterDict(report.fitted);
@@ -331,7 +329,6 @@ void bindGp(py::module_& m) {
             out.phi.resize(n);
             out.cost.resize(n);
             out.gradient.resize(n, 2);
-            py::gil_scoped_release release;
             for (Eigen::Index i = 0; i < n; ++i) {
               const RiskCostValue v = cost.evaluate(rows.row(i).transpose(), true);
               out.risk(i) = v.risk;
