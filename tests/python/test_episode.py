@@ -138,7 +138,7 @@ def test_ctrl_c_stops_an_episode(tmp_path):
         "print('finished', flush=True)\n")
     child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
     assert child.stdout.readline().strip() == "started"
-    time.sleep(1.0)  # inside the episode (it takes several seconds)
+    time.sleep(0.5)  # inside the episode (it takes seconds; earlier, the load raises it too)
     child.send_signal(signal.SIGINT)
     out, _ = child.communicate(timeout=120)
     assert child.returncode == 42 and out.strip() == "interrupted"
