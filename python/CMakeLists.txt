@@ -9,8 +9,13 @@ if(NOT DEFINED Python_EXECUTABLE)
   set(Python_EXECUTABLE /usr/bin/python3)
 endif()
 set(PYBIND11_FINDPYTHON ON)
-find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
-find_package(pybind11 CONFIG REQUIRED)
+find_package(Python COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG)
+if(NOT Python_FOUND OR NOT pybind11_FOUND)
+  message(FATAL_ERROR "The riskplan Python module needs pybind11 and the headers of "
+                      "${Python_EXECUTABLE} (Debian: pybind11-dev python3-dev, installed by "
+                      "scripts/install_deps.sh); or configure with -DRISKPLAN_BUILD_PYTHON=OFF.")
+endif()
 
 set(RISKPLAN_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
     "Where `cmake --install` puts the riskplan Python package, relative to the prefix")
