@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <riskplan/optim/cost_term.h>
+#include <riskplan/optim/online_planner.h>
 
 namespace riskplan_python {
 
@@ -92,6 +93,14 @@ auto withoutGil(UserTerms& terms, F&& f) {
   return std::move(*result);
 }
 
+// A reference as an (m, 1 + 2d) array: columns t, q (d), q_dot (d).
+py::array_t<double> referenceArray(const std::vector<riskplan::ReferenceSample>& reference);
+// PlanUpdate as a dict (plan as referenceArray).
+py::dict planUpdateDict(const riskplan::PlanUpdate& update);
+// A RobotState from t, q and q_dot (zeros when None).
+riskplan::RobotState robotState(double t, const Eigen::VectorXd& q,
+                                const std::optional<Eigen::VectorXd>& q_dot);
+
 void bindCore(py::module_& m);
 void bindGp(py::module_& m);
 void bindOptim(py::module_& m);
@@ -100,14 +109,3 @@ void bindCampaign(py::module_& m);
 
 }  // namespace riskplan_python
 
-#include <riskplan/optim/online_planner.h>
-
-namespace riskplan_python {
-// A reference as an (m, 1 + 2d) array: columns t, q (d), q_dot (d).
-py::array_t<double> referenceArray(const std::vector<riskplan::ReferenceSample>& reference);
-// PlanUpdate as a dict (plan as referenceArray).
-py::dict planUpdateDict(const riskplan::PlanUpdate& update);
-// A RobotState from t, q and q_dot (zeros when None).
-riskplan::RobotState robotState(double t, const Eigen::VectorXd& q,
-                                const std::optional<Eigen::VectorXd>& q_dot);
-}  // namespace riskplan_python

@@ -4,6 +4,9 @@
 
 #include <ceres/loss_function.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include <riskplan/core/robot_model.h>
 #include <riskplan/core/world.h>
 #include <riskplan/gp/risk_cost.h>
