@@ -409,6 +409,8 @@ def select_panels(run, kind, values):
         elif kind == "triggers":
             draw_kind = "snapshot"
             heading = "After %d replanning trigger%s" % (value, "" if value == 1 else "s")
+        elif kind == "times":
+            draw_kind, heading = "snapshot", "At t = %g s" % value
         else:
             draw_kind, heading = "snapshot", "Step %d" % step
             if run.trigger_steps:
@@ -582,6 +584,20 @@ def colour_levels(data_range, fixed=None):
     return locator.tick_values(low, high)
 
 
+def obstacles_only(sdf):
+    """The SDF with the world's own edge taken out: cells on the border read sdf <= 0 (the
+    bounds are a wall), which drew dark corner slivers and an "obstacle" legend entry for a
+    world without obstacles. A border cell whose inward neighbour is free takes that
+    neighbour's distance; one next to a real obstacle keeps its own."""
+    field = np.array(sdf, dtype=float)
+    for axis in (1, 0):  # columns, then rows (which then also fixes the corners)
+        view = np.moveaxis(field, axis, 0)
+        for edge, inward in ((0, 1), (-1, -2)):
+            free = view[inward] > 0.0
+            view[edge] = np.where(free, np.maximum(view[edge], view[inward]), view[edge])
+    return field
+
+
 def risk_text(info):
     metric = info["risk_metric"].lower()
     if metric in ("cvar", "var"):
@@ -650,8 +666,9 @@ class Scene:
         ys = np.concatenate(([run.ys[0] - half], run.ys, [run.ys[-1] + half]))
         self.X, self.Y = np.meshgrid(xs, ys)
         self.true_hazard = self.pad(run.true_hazard)
-        self.sdf = self.pad(run.sdf)
-        self.has_obstacles = bool(np.any(run.sdf <= 0.0))
+        sdf = obstacles_only(run.sdf)
+        self.sdf = self.pad(sdf)
+        self.has_obstacles = bool(np.any(sdf <= 0.0))
         self.has_triggers = run.triggers["step"].size > 0
 
     def for_field(self, field):

@@ -140,6 +140,22 @@ def test_frame_selection(module):
     assert module.latest_at_or_before({5: "a"}, 4) is None
 
 
+def test_world_edge_is_no_obstacle(module):
+    """The bounds make the SDF 0 on the border (negative at the corners): not drawn as an
+    obstacle; an obstacle touching the border stays one."""
+    xs = np.linspace(0.0, 10.0, 21)
+    X, Y = np.meshgrid(xs, xs)
+    edge = np.minimum(np.minimum(X, 10.0 - X), np.minimum(Y, 10.0 - Y))
+    sdf = np.minimum(edge, np.hypot(X - 5.0, Y - 5.0) - 1.0)
+    sdf[0, 0] = sdf[-1, -1] = -0.01
+    cleaned = module.obstacles_only(sdf)
+    assert np.array_equal(cleaned[1:-1, 1:-1], sdf[1:-1, 1:-1])
+    assert np.all(cleaned[[0, -1], :] > 0) and np.all(cleaned[:, [0, -1]] > 0), cleaned
+    wall = np.minimum(sdf, X - 2.0)  # a wall along the left border, 2 m thick
+    cleaned = module.obstacles_only(wall)
+    assert np.all(cleaned[:, 0] < 0), "a real obstacle on the border was removed"
+
+
 def test_full_run(work):
     directory = os.path.join(work, "bitstar_point")
     info = plot_fixture.make_run(directory, steps=FIXTURE_STEPS)
@@ -468,6 +484,8 @@ def main():
     try:
         module = load_plot_module()
         tests.append(("frame selection", lambda: test_frame_selection(module)))
+        tests.append(("the world's edge is no obstacle",
+                      lambda: test_world_edge_is_no_obstacle(module)))
         state = {}
 
         def full():
