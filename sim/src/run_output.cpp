@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <vector>
 
 #include "riskplan/core/format.h"
 #include "riskplan/gp/gaussian_process.h"
@@ -86,6 +87,17 @@ constexpr double kGpFieldResolution = 1e-4;  // hazard units
 std::string gpFieldNumber(double v) {
   const double rounded = std::round(v / kGpFieldResolution) * kGpFieldResolution;
   return number(rounded == 0.0 ? 0.0 : rounded);  // no "-0"
+}
+
+// A field file: the values row by row (row j is y = y0 + j·dx), nx to a line.
+void writeGrid(const fs::path& root, const std::string& relative, const std::vector<double>& values,
+               int nx, std::string (*format)(double)) {
+  AtomicFile file(root, relative);
+  std::ostream& out = file.stream();
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    out << format(values[k]) << ((k + 1) % static_cast<std::size_t>(nx) == 0 ? "\n" : ",");
+  }
+  file.commit();
 }
 
 nlohmann::json vectorJson(const Eigen::VectorXd& v) {
@@ -206,29 +218,27 @@ void RunRecorder::recordStep(const StepRecord& record, const RiskCost& belief) {
   const fs::path root(out_dir_);
   {
     // One posterior per cell gives all three grids: r_β = μ + c_β σ exactly as belief.risk(p)
-    // computes it (so the belief file is unchanged), and μ and σ beside it.
-    AtomicFile risk_file(root, "fields/" + stepName("belief", record.step));
-    AtomicFile mean_file(root, "fields/" + stepName("mean", record.step));
-    AtomicFile sigma_file(root, "fields/" + stepName("sigma", record.step));
-    std::ostream& risk_out = risk_file.stream();
-    std::ostream& mean_out = mean_file.stream();
-    std::ostream& sigma_out = sigma_file.stream();
+    // computes it (so the belief file is unchanged), and μ and σ beside it. They are written
+    // one after the other, so that at most one temporary file is pending at a time (the
+    // interrupt handler removes that one).
     const GaussianProcess& gp = *belief.gpHandle();
     const RiskMetric& metric = belief.metric();
     const double dx = description_.field_resolution;
+    const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
+    std::vector<double> risk(cells), mean(cells), sigma(cells);
     for (int j = 0; j < ny_; ++j) {
       for (int i = 0; i < nx_; ++i) {
         const Eigen::Vector2d p = grid_origin_ + dx * Eigen::Vector2d(i, j);
         const GpPrediction prediction = gp.predict(p, false);
-        const char* sep = i + 1 < nx_ ? "," : "\n";
-        risk_out << number(metric.value(prediction.mean, prediction.stddev)) << sep;
-        mean_out << gpFieldNumber(prediction.mean) << sep;
-        sigma_out << gpFieldNumber(prediction.stddev) << sep;
+        const std::size_t k = static_cast<std::size_t>(j) * nx_ + i;
+        risk[k] = metric.value(prediction.mean, prediction.stddev);
+        mean[k] = prediction.mean;
+        sigma[k] = prediction.stddev;
       }
     }
-    risk_file.commit();
-    mean_file.commit();
-    sigma_file.commit();
+    writeGrid(root, "fields/" + stepName("belief", record.step), risk, nx_, number);
+    writeGrid(root, "fields/" + stepName("mean", record.step), mean, nx_, gpFieldNumber);
+    writeGrid(root, "fields/" + stepName("sigma", record.step), sigma, nx_, gpFieldNumber);
   }
   if (record.step == 0 || record.update.replanned) {
     // What the robot follows after this step (the supervisor's choice), not the proposal.
