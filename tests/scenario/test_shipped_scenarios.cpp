@@ -7,10 +7,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -102,6 +105,31 @@ TEST(ShippedScenarios, SameScenarioAndSeedGiveIdenticalMetrics) {
     EXPECT_EQ(metricsToJson(runScenario(scenario).metrics),
               metricsToJson(runScenario(scenario).metrics))
         << name;
+  }
+}
+
+// The README's table of shipped scenarios states each one's risk-aware max g: it must be the
+// committed baseline's (to the two decimals shown, or 1 %), so that it cannot go stale.
+TEST(ShippedScenarios, TheReadmeTableStatesTheBaselinesMaxHazard) {
+  std::ifstream readme(fs::path(RISKPLAN_SOURCE_DIR) / "README.md");
+  ASSERT_TRUE(readme);
+  std::map<std::string, double> stated;
+  for (std::string line; std::getline(readme, line);) {
+    const std::string prefix = "| `";
+    const std::size_t end = line.find(".yaml`");
+    if (line.rfind(prefix, 0) != 0 || end == std::string::npos) continue;
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, '|');) cells.push_back(cell);
+    ASSERT_GE(cells.size(), 5u) << line;  // "", scenario, what it shows, risk-aware, off
+    stated[line.substr(prefix.size(), end - prefix.size())] = std::stod(cells[3]);
+  }
+  for (const std::string& name : shippedScenarios()) {
+    ASSERT_TRUE(stated.count(name)) << name << " has no row in the README's table";
+    std::ifstream in(fs::path(RISKPLAN_SOURCE_DIR) / "data" / "expected" / (name + ".metrics.json"));
+    ASSERT_TRUE(in) << name;
+    const double baseline = nlohmann::json::parse(in).at("max_true_hazard").get<double>();
+    EXPECT_NEAR(stated[name], baseline, std::max(0.051, 0.01 * baseline)) << name;
   }
 }
 
