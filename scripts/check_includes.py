@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Checks that every #include "riskplan/<module>/..." points down the module order
-core -> gp -> factors -> optim -> sim -> scenario -> eval -> apps (docs/architecture.md), i.e. a file never
+core -> gp -> factors -> optim -> sim -> scenario -> eval -> apps -> python (docs/architecture.md), i.e. a file never
 includes a header of a module above its own. Known exceptions are listed below with the
 reason; anything else fails with file:line and the offending include.
 usage: scripts/check_includes.py [SOURCE_DIR]   (a CTest test: include_order)"""
@@ -8,7 +8,7 @@ import pathlib
 import re
 import sys
 
-ORDER = ["core", "gp", "factors", "optim", "sim", "scenario", "eval", "apps"]
+ORDER = ["core", "gp", "factors", "optim", "sim", "scenario", "eval", "apps", "python"]
 # (file relative to the source dir, included module) -> why it is allowed. None today.
 EXCEPTIONS = {}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]riskplan/([a-z_]+)/')
