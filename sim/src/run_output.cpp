@@ -89,13 +89,13 @@ std::string gpFieldNumber(double v) {
   return number(rounded == 0.0 ? 0.0 : rounded);  // no "-0"
 }
 
-// A field file: the values row by row (row j is y = y0 + j·dx), nx to a line.
-void writeGrid(const fs::path& root, const std::string& relative, const std::vector<double>& values,
-               int nx, std::string (*format)(double)) {
+// A GP field file (μ or σ): the values row by row (row j is y = y0 + j·dx), nx to a line.
+void writeGpGrid(const fs::path& root, const std::string& relative,
+                 const std::vector<float>& values, int nx) {
   AtomicFile file(root, relative);
   std::ostream& out = file.stream();
   for (std::size_t k = 0; k < values.size(); ++k) {
-    out << format(values[k]) << ((k + 1) % static_cast<std::size_t>(nx) == 0 ? "\n" : ",");
+    out << gpFieldNumber(values[k]) << ((k + 1) % static_cast<std::size_t>(nx) == 0 ? "\n" : ",");
   }
   file.commit();
 }
@@ -218,27 +218,33 @@ void RunRecorder::recordStep(const StepRecord& record, const RiskCost& belief) {
   const fs::path root(out_dir_);
   {
     // One posterior per cell gives all three grids: r_β = μ + c_β σ exactly as belief.risk(p)
-    // computes it (so the belief file is unchanged), and μ and σ beside it. They are written
-    // one after the other, so that at most one temporary file is pending at a time (the
-    // interrupt handler removes that one).
+    // computes it (so the belief file is unchanged), and μ and σ beside it. The belief is
+    // streamed; μ and σ are kept (as float: they are written to 1e-4, and a grid at the size
+    // limit then takes 200 MB, not 600) and written after it, so that at most one temporary
+    // file is pending at a time (the interrupt handler removes that one).
     const GaussianProcess& gp = *belief.gpHandle();
     const RiskMetric& metric = belief.metric();
     const double dx = description_.field_resolution;
     const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
-    std::vector<double> risk(cells), mean(cells), sigma(cells);
-    for (int j = 0; j < ny_; ++j) {
-      for (int i = 0; i < nx_; ++i) {
-        const Eigen::Vector2d p = grid_origin_ + dx * Eigen::Vector2d(i, j);
-        const GpPrediction prediction = gp.predict(p, false);
-        const std::size_t k = static_cast<std::size_t>(j) * nx_ + i;
-        risk[k] = metric.value(prediction.mean, prediction.stddev);
-        mean[k] = prediction.mean;
-        sigma[k] = prediction.stddev;
+    std::vector<float> mean(cells), sigma(cells);
+    {
+      AtomicFile file(root, "fields/" + stepName("belief", record.step));
+      std::ostream& out = file.stream();
+      for (int j = 0; j < ny_; ++j) {
+        for (int i = 0; i < nx_; ++i) {
+          const Eigen::Vector2d p = grid_origin_ + dx * Eigen::Vector2d(i, j);
+          const GpPrediction prediction = gp.predict(p, false);
+          const std::size_t k = static_cast<std::size_t>(j) * nx_ + i;
+          mean[k] = static_cast<float>(prediction.mean);
+          sigma[k] = static_cast<float>(prediction.stddev);
+          out << number(metric.value(prediction.mean, prediction.stddev))
+              << (i + 1 < nx_ ? "," : "\n");
+        }
       }
+      file.commit();
     }
-    writeGrid(root, "fields/" + stepName("belief", record.step), risk, nx_, number);
-    writeGrid(root, "fields/" + stepName("mean", record.step), mean, nx_, gpFieldNumber);
-    writeGrid(root, "fields/" + stepName("sigma", record.step), sigma, nx_, gpFieldNumber);
+    writeGpGrid(root, "fields/" + stepName("mean", record.step), mean, nx_);
+    writeGpGrid(root, "fields/" + stepName("sigma", record.step), sigma, nx_);
   }
   if (record.step == 0 || record.update.replanned) {
     // What the robot follows after this step (the supervisor's choice), not the proposal.
