@@ -214,6 +214,10 @@ int main(int argc, char** argv) {
   merge_cmd->add_flag("--force", merge.force, "replace riskplan's files in a non-empty --out");
   merge_cmd->add_flag("--quiet", merge.quiet, "no summary output");
   merge_cmd->add_flag("--no-plots", merge_no_plots, "write data and summaries, no figures");
+  std::string merge_formats;
+  merge_cmd->add_option("--figure-format", merge_formats,
+                        "figure file format(s): png, pdf, svg, comma-separated (default png)")
+      ->check(kFigureFormats);
 
   const std::string unknown = unknownWord(argc, argv, {replay_cmd, validate_cmd, campaign_cmd});
   if (!unknown.empty()) {
@@ -243,6 +247,7 @@ int main(int argc, char** argv) {
   }
   if (*merge_cmd) {
     merge.plots = !merge_no_plots;
+    if (!merge_formats.empty()) merge.plot_arguments = {"--format", merge_formats};
     return riskplan::campaignMergeCommand(merge, std::cout, std::cerr);
   }
   if (*campaign_cmd) {

@@ -354,7 +354,8 @@ int campaignMergeCommand(const CampaignMergeCommandOptions& options, std::ostrea
   }
   if (options.plots) {
     const int status = plotCampaign(options.python, options.plot_script, options.out_dir,
-                                    options.quiet, "riskplan campaign merge", err);
+                                    options.quiet, "riskplan campaign merge", err,
+                                    options.plot_arguments);
     if (status != 0) return status;
   }
   if (report.errors) {

@@ -174,6 +174,7 @@ struct CampaignMergeCommandOptions {
   bool plots = true;
   std::string plot_script;  // apps/plot_campaign.py
   std::string python = "/usr/bin/python3";
+  std::vector<std::string> plot_arguments;  // passed to plot_script after OUT (--format svg)
 };
 
 // `riskplan campaign merge DIR... --out OUT`: mergeCampaignShards, then the figures. Exit
