@@ -236,6 +236,21 @@ TEST_F(CampaignShards, AShardRunsEveryNthEpisodeSaysSoAndResumes) {
   }
   again.shard = {};
   EXPECT_THROW(runCampaign(*config_, again), CampaignDirectoryError);
+
+  // An interrupted shard (its last run lost) runs that run again, and only that one.
+  const fs::path cut = *dir_ / "cut-shard-2";
+  fs::remove_all(cut);
+  fs::copy(shardDir(2), cut, fs::copy_options::recursive);
+  std::vector<std::string> rows = lines(readFile(cut / "episodes.csv"));
+  rows.pop_back();
+  std::string text;
+  for (const std::string& row : rows) text += row + "\n";
+  std::ofstream(cut / "episodes.csv", std::ios::trunc) << text;
+  again.out_dir = cut.string();
+  again.shard = {2, kShards};
+  EXPECT_EQ(runCampaign(*config_, again).run, 1);
+  EXPECT_EQ(withoutColumns(cut / "episodes.csv", kCampaignTimingColumns),
+            withoutColumns(shardDir(2) / "episodes.csv", kCampaignTimingColumns));
 }
 
 TEST_F(CampaignShards, MergeNamesMissingRepeatedUnfinishedAndForeignShards) {
