@@ -228,6 +228,35 @@ BitStarSolution BitStarPlanner::solve(const Eigen::Vector2d& from, double budget
     return out;
   }
 
+  const std::uint64_t evaluations_before = integral_->evaluations();
+  // The straight segment is the optimum when it is collision-free and costs its length (f = 1
+  // all along it; always, for the path-length objective): no path costs less than its length,
+  // since f ≥ 1. It is returned without BIT*, whose answer it would be: OMPL 1.5's BIT* prunes
+  // the start and goal of such a trivial solution, whose heuristic is exact, and then
+  // dereferences them in bestPathFromGoalToStart (a segfault seen near the goal in a campaign;
+  // ompl/ompl#949, fixed after 1.5 by ompl/ompl#1070).
+  ob::ScopedState<ob::RealVectorStateSpace> goal_state(o.space);
+  goal_state[0] = goal_.x();
+  goal_state[1] = goal_.y();
+  const auto solve_start = std::chrono::steady_clock::now();
+  const double straight_length = (goal_ - from).norm();
+  if (o.si->checkMotion(start.get(), goal_state.get())) {
+    const double straight_cost = settings_.objective == BitStarObjective::kRiskLineIntegral
+                                     ? integral_->motionCost(from, goal_)
+                                     : straight_length;
+    constexpr double kExactHeuristicTolerance = 1e-9;  // relative: the quadrature's rounding
+    if (straight_cost <= straight_length * (1.0 + kExactHeuristicTolerance)) {
+      out.solved = true;
+      out.path = {from, goal_};
+      out.cost = straight_cost;
+      out.length_m = straight_length;
+      out.cost_evaluations = integral_->evaluations() - evaluations_before;
+      out.planning_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+      return out;
+    }
+  }
+
   // The paper's replan: clear the search completely, new start, old solutions dropped.
   o.pdef->clearSolutionPaths();
   o.pdef->clearStartStates();
@@ -235,7 +264,6 @@ BitStarSolution BitStarPlanner::solve(const Eigen::Vector2d& from, double budget
   o.bitstar->clear();
   o.cost_history.clear();
 
-  const std::uint64_t evaluations_before = integral_->evaluations();
   og::BITstar* bitstar = o.bitstar.get();
   ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(budget);
   if (cap > 0) {

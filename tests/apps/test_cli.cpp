@@ -182,6 +182,19 @@ TEST(Cli, TwoReplaysWithTheSameSeedWriteIdenticalMetrics) {
   fs::remove_all(b);
 }
 
+// point_small's episode 14 with BIT*: near the goal its straight segment became the optimum,
+// and OMPL 1.5's BIT* segfaulted on that trivial solution (the campaign died at run 88). It now
+// runs to its verdict, with an exit status of 0 or 1 and a metrics.json, not a signal.
+TEST(Cli, TheBitstarEpisodeThatCrashedOmplRunsToItsVerdict) {
+  const fs::path out = freshDirectory("bitstar_ep14");
+  const std::string campaign = (kSource / "data" / "campaigns" / "point_small.yaml").string();
+  const CliRun r = run("replay '" + campaign + "' --episode 14 --variant bitstar --out '" +
+                       out.string() + "' --quiet --no-plots");
+  EXPECT_TRUE(r.status == 0 || r.status == 1) << "status " << r.status << ": " << r.output;
+  EXPECT_TRUE(fs::exists(out / "metrics.json")) << r.output;
+  fs::remove_all(out);
+}
+
 TEST(Cli, ReplayWritesTheRunDirectoryAndProgress) {
   const fs::path out = freshDirectory("full");
   const CliRun r = run("replay '" + kScenario + "' --out '" + out.string() + "' --no-plots");

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -263,6 +264,33 @@ TEST(BitStarPlanner, HundredsOfReplansInOneProcess) {
     EXPECT_EQ(planner.numSolves(), kReplansPerPlanner + 1);
   }
   EXPECT_GE(replans, 200);
+}
+
+// Where the straight segment to the goal is clear and f = 1 along it, it is the optimum (no
+// path costs less than its length). Many solves from such starts, with either objective, each
+// return that segment at its length. OMPL 1.5's BIT* segfaults on some of them (it prunes the
+// start and goal of a trivial solution); episode 14 of point_small's bitstar variant did.
+TEST(BitStarPlanner, SolvesWhoseStraightSegmentIsOptimalReturnItEveryTime) {
+  // s_f² = 100: the prior's CVaR (≈ 20.6) is under α everywhere, so f = 1 in the whole world.
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{100.0, 1.0, kNoiseVariance});
+  const RiskCost risk(gp, experimentRiskParameters());
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> coordinate(0.5, 9.5);
+  for (const BitStarObjective objective :
+       {BitStarObjective::kRiskLineIntegral, BitStarObjective::kPathLength}) {
+    BitStarPlannerSettings settings = cappedSettings(300, 11);
+    settings.objective = objective;
+    BitStarPlanner planner(makeOpenWorld(), pointRobot(), risk, kGoal, settings);
+    for (int k = 0; k < 100; ++k) {
+      const Eigen::Vector2d from(coordinate(random), coordinate(random));
+      const BitStarSolution solution = planner.solve(from);
+      ASSERT_TRUE(solution.solved) << solution.message;
+      ASSERT_EQ(solution.path.size(), 2u);
+      EXPECT_EQ(solution.path.front(), from);
+      EXPECT_EQ(solution.path.back(), kGoal);
+      EXPECT_NEAR(solution.cost, (kGoal - from).norm(), 1e-9 * (kGoal - from).norm());
+    }
+  }
 }
 
 }  // namespace
