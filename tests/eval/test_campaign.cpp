@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "riskplan/eval/campaign.h"
+#include "csv_test_utils.h"
 #include "commands.h"
 
 namespace riskplan {
@@ -110,33 +111,9 @@ class TempDir {
   fs::path path_;
 };
 
-std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-std::vector<std::string> splitComma(const std::string& line) {
-  std::vector<std::string> fields(1);
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    if (c == ',' && !quoted) {
-      fields.emplace_back();
-    } else {
-      fields.back() += c;
-    }
-  }
-  return fields;
-}
+using test_csv::lines;
+using test_csv::readFile;
+using test_csv::splitComma;
 
 // The CSV without its wall-clock columns, one string per line (header first).
 std::vector<std::string> deterministicColumns(const fs::path& csv) {

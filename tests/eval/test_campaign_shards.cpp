@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "riskplan/eval/campaign.h"
+#include "csv_test_utils.h"
 
 namespace riskplan {
 namespace {
@@ -73,33 +74,9 @@ std::string campaignText(int seed) {
          "    planner: {type: oracle}\n";
 }
 
-std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-std::vector<std::string> splitComma(const std::string& line) {
-  std::vector<std::string> fields(1);
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    if (c == ',' && !quoted) {
-      fields.emplace_back();
-    } else {
-      fields.back() += c;
-    }
-  }
-  return fields;
-}
+using test_csv::lines;
+using test_csv::readFile;
+using test_csv::splitComma;
 
 // The CSV text with the fields of the given columns emptied, all else byte for byte.
 std::string withoutColumns(const fs::path& csv, const std::vector<std::string>& columns) {
