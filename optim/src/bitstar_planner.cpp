@@ -231,10 +231,9 @@ BitStarSolution BitStarPlanner::solve(const Eigen::Vector2d& from, double budget
   const std::uint64_t evaluations_before = integral_->evaluations();
   // The straight segment is the optimum when it is collision-free and costs its length (f = 1
   // all along it; always, for the path-length objective): no path costs less than its length,
-  // since f ≥ 1. It is returned without BIT*, whose answer it would be: OMPL 1.5's BIT* prunes
-  // the start and goal of such a trivial solution, whose heuristic is exact, and then
-  // dereferences them in bestPathFromGoalToStart (a segfault seen near the goal in a campaign;
-  // ompl/ompl#949, fixed after 1.5 by ompl/ompl#1070).
+  // since f ≥ 1. It is returned without BIT*, whose capped search can end on a longer path
+  // there, and whose pruning is most fragile on such a trivial solution (see
+  // RiskLineIntegral::motionCostHeuristic; ompl/ompl#949).
   ob::ScopedState<ob::RealVectorStateSpace> goal_state(o.space);
   goal_state[0] = goal_.x();
   goal_state[1] = goal_.y();

@@ -325,6 +325,12 @@ class SeededPathLengthObjective : public ob::PathLengthOptimizationObjective {
   SeededPathLengthObjective(const ob::SpaceInformationPtr& si, RiskObjectiveOptions options)
       : ob::PathLengthOptimizationObjective(si), options_(options) {}
 
+  // Strictly below the length, as for the risk objective (RiskLineIntegral::motionCostHeuristic):
+  // with the exact distance BIT* prunes vertices of its own straight-line solutions.
+  ob::Cost motionCostHeuristic(const ob::State* s1, const ob::State* s2) const override {
+    return ob::Cost(RiskLineIntegral::motionCostHeuristic(toEigen(s1), toEigen(s2)));
+  }
+
   ob::InformedSamplerPtr allocInformedStateSampler(const ob::ProblemDefinitionPtr& problem,
                                                    unsigned int max_calls) const override {
     if (options_.sampler == InformedSamplerKind::kOmplPathLengthDirect) {

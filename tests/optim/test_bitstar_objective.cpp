@@ -152,6 +152,21 @@ TEST_F(RiskLineIntegralTest, EuclideanHeuristicIsAdmissible) {
   }
 }
 
+// On risk-free ground (f = 1) an edge costs its length, and the heuristic stays strictly
+// below it by far more than rounding: with a heuristic equal to the cost up to rounding,
+// BIT* pruned vertices of its own solution and then followed their null parents (segfault).
+TEST_F(RiskLineIntegralTest, HeuristicIsStrictlyBelowTheCostOfARiskFreeEdge) {
+  auto flat_gp = std::make_shared<GaussianProcess>(GpHyperparameters{100.0, 1.0, kNoiseVariance});
+  const RiskCost flat(flat_gp, experimentRiskParameters());  // prior CVaR ≈ 20.6 < α: f = 1
+  const RiskLineIntegral integral(flat);
+  for (const auto& [a, b] : randomPairs(1000, 13)) {
+    const double length = (b - a).norm();
+    const double cost = integral.motionCost(a, b);
+    ASSERT_NEAR(cost, length, 1e-12 * length);
+    EXPECT_LT(RiskLineIntegral::motionCostHeuristic(a, b), cost - 1e-7 * length);
+  }
+}
+
 TEST_F(RiskLineIntegralTest, LazyGridMatchesExactAndFollowsTheGp) {
   RiskLineIntegralSettings grid_settings;
   grid_settings.evaluation = RiskFieldEvaluation::kLazyGrid;

@@ -74,9 +74,13 @@ class RiskLineIntegral {
   // ∫ f ds along the straight segment a→b: composite Simpson on n equal segments, n the
   // smallest even number ≥ max(2, ceil(|b − a|/h)) (n + 1 evaluations of f); 0 when a = b.
   double motionCost(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
-  // |b − a| ≤ motionCost(a, b) since f ≥ 1 (Simpson's positive weights keep that).
+  // (1 − 1e-6)·|b − a| < motionCost(a, b), since f ≥ 1 (Simpson's positive weights keep that).
+  // Strictly below: with the exact |b − a|, a vertex on a risk-free, straight stretch of the
+  // best path has a lower bound equal to the solution's cost up to rounding, and OMPL 1.5's
+  // BIT* then prunes it from its own solution and follows the pruned vertex's null parent
+  // (a segfault, seen in point_small episodes 14 and 43).
   static double motionCostHeuristic(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (b - a).norm();
+    return (1.0 - 1e-6) * (b - a).norm();
   }
   // Σ motionCost over consecutive vertices of a polyline.
   double pathCost(const std::vector<Eigen::Vector2d>& vertices) const;
