@@ -7,8 +7,14 @@
 //   BM_GpPredictNoGradient: predict(x, false).
 //   BM_RiskCostExact:       RiskCost::evaluate with the exact gradient (CVaR, β = 0.05).
 //   BM_RiskCostConservative: same with the conservative gradient (needs Cov[∂g/∂x]).
+//   BM_FactorSolvePacked / BM_FactorSolveDense: one forward solve L v = k with the GP's packed,
+//                           exact-size factor against Eigen's dense triangular solve on the
+//                           same L held as an n×n matrix (the layout it replaced), n = 300,
+//                           1 000, 3 000; counter factor_MB: the bytes each layout holds.
 // Query points lie inside the sampled square with the constraint violated at some of them.
 #include <benchmark/benchmark.h>
+
+#include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <cmath>
@@ -166,6 +172,70 @@ void BM_RiskCostEvaluatePriorUnderAlpha(benchmark::State& state) { skipRuleBench
 void BM_RiskCostEvaluateCostPriorUnderAlpha(benchmark::State& state) {
   skipRuleBenchmark(state, true);
 }
+
+// An SPD kernel matrix's factor over n uniform points, and one right-hand side.
+struct FactorProblem {
+  detail::PackedLowerTriangle packed;
+  Eigen::MatrixXd dense;
+  Eigen::VectorXd rhs;
+};
+const FactorProblem& factorProblem(int n) {
+  static std::map<int, FactorProblem> cache;
+  auto found = cache.find(n);
+  if (found != cache.end()) return found->second;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uniform(0.0, kSide);
+  std::vector<Eigen::Vector2d> x(static_cast<std::size_t>(n));
+  for (auto& p : x) p = Eigen::Vector2d(uniform(rng), uniform(rng));
+  Eigen::MatrixXd k(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) k(i, j) = 196.0 * std::exp(-0.5 * (x[i] - x[j]).squaredNorm());
+  }
+  k.diagonal().array() += 0.5;
+  FactorProblem problem;
+  problem.dense = Eigen::MatrixXd(k.llt().matrixL());
+  problem.packed.assign(problem.dense);
+  problem.rhs = k.col(n / 2);
+  return cache.emplace(n, std::move(problem)).first->second;
+}
+
+void BM_FactorSolvePacked(benchmark::State& state) {
+  const FactorProblem& problem = factorProblem(static_cast<int>(state.range(0)));
+  Eigen::VectorXd v;
+  for (auto _ : state) {
+    v = problem.rhs;
+    problem.packed.solveInPlace(v);
+    benchmark::DoNotOptimize(v.data());
+  }
+  state.counters["factor_MB"] = static_cast<double>(problem.packed.allocatedBytes()) / 1e6;
+  state.SetLabel("n=" + std::to_string(state.range(0)));
+}
+
+void BM_FactorSolveDense(benchmark::State& state) {
+  const FactorProblem& problem = factorProblem(static_cast<int>(state.range(0)));
+  Eigen::VectorXd v;
+  for (auto _ : state) {
+    v = problem.rhs;
+    problem.dense.triangularView<Eigen::Lower>().solveInPlace(v);
+    benchmark::DoNotOptimize(v.data());
+  }
+  // The replaced layout: capacity doubling from 16, capacity² doubles.
+  double capacity = 16.0;
+  while (capacity < static_cast<double>(state.range(0))) capacity *= 2.0;
+  state.counters["factor_MB"] = 8.0 * capacity * capacity / 1e6;
+  state.SetLabel("n=" + std::to_string(state.range(0)));
+}
+
+#define RISKPLAN_FACTOR_SIZES(bench)  \
+  BENCHMARK(bench)                    \
+      ->Arg(300)                      \
+      ->Arg(1000)                     \
+      ->Arg(3000)                     \
+      ->Unit(benchmark::kMicrosecond) \
+      ->Repetitions(5)                \
+      ->ReportAggregatesOnly(true)
+RISKPLAN_FACTOR_SIZES(BM_FactorSolvePacked);
+RISKPLAN_FACTOR_SIZES(BM_FactorSolveDense);
 
 #define RISKPLAN_GP_SIZES(bench)      \
   BENCHMARK(bench)                    \

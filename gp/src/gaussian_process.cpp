@@ -31,8 +31,6 @@ constexpr double kMinPivotFraction = 1e-9;
 // growing ×10 up to kMaxJitterAttempts times.
 constexpr int kMaxJitterAttempts = 12;
 
-constexpr Eigen::Index kInitialCapacity = 16;
-
 void validateHyperparameters(const GpHyperparameters& h, const std::string& where) {
   const auto check = [&where](double value, const char* name) {
     if (!(value > 0.0) || !std::isfinite(value)) {
@@ -186,18 +184,6 @@ GaussianProcess::GaussianProcess(GpHyperparameters hyperparameters)
 
 std::size_t GaussianProcess::numSamples() const { return positions_.size(); }
 
-void GaussianProcess::reserveFactor(Eigen::Index rows) {
-  const Eigen::Index capacity = chol_.rows();
-  if (rows <= capacity) return;
-  Eigen::Index new_capacity = std::max(kInitialCapacity, 2 * capacity);
-  while (new_capacity < rows) new_capacity *= 2;
-  const Eigen::Index kept = std::min(size(), capacity);
-  Eigen::MatrixXd grown = Eigen::MatrixXd::Zero(new_capacity, new_capacity);
-  grown.topLeftCorner(kept, kept) = chol_.topLeftCorner(kept, kept);
-  chol_.swap(grown);
-  forward_.conservativeResize(new_capacity);
-}
-
 // Bordered Cholesky append. With k* = k(x*), l = L⁻¹k* and d² = κ(x*, x*) + σ_n² − l·l,
 //   L ← [[L, 0], [lᵀ, d]],   w ← [w; (z* − l·w)/d],   a = L⁻ᵀw,
 // which is O(n²): two triangular solves and the kernel column.
@@ -222,7 +208,6 @@ void GaussianProcess::addSample(const Eigen::Vector2d& position, double value) {
                                 formatNumber(value));
   }
   const Eigen::Index n = size();
-  reserveFactor(n + 1);
 
   const GpHyperparameters& h = hyperparameters_;
   const double half_inv_l2 = 0.5 / (h.length_scale * h.length_scale);
@@ -230,7 +215,7 @@ void GaussianProcess::addSample(const Eigen::Vector2d& position, double value) {
   for (Eigen::Index i = 0; i < n; ++i) {
     l(i) = h.signal_variance * std::exp(-half_inv_l2 * (position - positions_[i]).squaredNorm());
   }
-  chol_.topLeftCorner(n, n).triangularView<Eigen::Lower>().solveInPlace(l);
+  chol_.solveInPlace(l);
 
   const double min_d2 =
       std::max(h.noise_variance, kMinPivotFraction * (h.signal_variance + h.noise_variance));
@@ -240,17 +225,14 @@ void GaussianProcess::addSample(const Eigen::Vector2d& position, double value) {
     d2 = min_d2;
   }
   const double d = std::sqrt(d2);
-  chol_.row(n).head(n) = l.transpose();
-  chol_(n, n) = d;
-  forward_(n) = (value - l.dot(forward_.head(n))) / d;
+  const Eigen::Map<const Eigen::VectorXd> forward(forward_.data(), n);
+  forward_.push_back((value - l.dot(forward)) / d);
+  chol_.appendRow(l, d);
 
   positions_.push_back(position);
   values_.push_back(value);
-  weights_ = forward_.head(n + 1);
-  chol_.topLeftCorner(n + 1, n + 1)
-      .triangularView<Eigen::Lower>()
-      .transpose()
-      .solveInPlace(weights_);
+  weights_ = Eigen::Map<const Eigen::VectorXd>(forward_.data(), n + 1);
+  chol_.transposeSolveInPlace(weights_);
   ++revision_;
 }
 
@@ -265,8 +247,9 @@ void GaussianProcess::refactor() {
   const Eigen::Index n = size();
   added_jitter_ = 0.0;
   weights_.resize(n);
+  chol_.clear();
+  forward_.clear();
   if (n == 0) return;
-  reserveFactor(n);
 
   Eigen::MatrixXd k = kernelMatrix(positions_, hyperparameters_);
   const double min_pivot =
@@ -290,13 +273,13 @@ void GaussianProcess::refactor() {
     llt.compute(k);
     jitter *= 10.0;
   }
-  chol_.topLeftCorner(n, n).triangularView<Eigen::Lower>() = llt.matrixL();
+  chol_.assign(llt.matrixLLT());  // its lower triangle is L
 
-  const Eigen::Map<const Eigen::VectorXd> values(values_.data(), n);
-  forward_.head(n) = values;
-  chol_.topLeftCorner(n, n).triangularView<Eigen::Lower>().solveInPlace(forward_.head(n));
-  weights_ = forward_.head(n);
-  chol_.topLeftCorner(n, n).triangularView<Eigen::Lower>().transpose().solveInPlace(weights_);
+  forward_ = values_;
+  Eigen::Map<Eigen::VectorXd> forward(forward_.data(), n);
+  chol_.solveInPlace(forward);
+  weights_ = forward;
+  chol_.transposeSolveInPlace(weights_);
 }
 
 // With k = k(x), J = J(x) (n×2, rows ∂κ(x_i, x)/∂x), v = L⁻¹k and u = L⁻ᵀv = K⁻¹k:
@@ -322,7 +305,7 @@ GpPrediction GaussianProcess::posterior(const Eigen::Vector2d& x, bool with_grad
       *gradient_covariance = h.signal_variance * inv_l2 * Eigen::Matrix2d::Identity();
     }
   } else {
-    const auto chol = chol_.topLeftCorner(n, n).triangularView<Eigen::Lower>();
+    const detail::PackedLowerTriangle& chol = chol_;
     Eigen::VectorXd v(n);
     Eigen::Matrix<double, Eigen::Dynamic, 2> jacobian(need_jacobian ? n : 0, 2);
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -342,7 +325,7 @@ GpPrediction GaussianProcess::posterior(const Eigen::Vector2d& x, bool with_grad
                              jacobian.transpose() * jacobian;
       if (with_gradient) out.d_variance = -2.0 * jacobian.transpose() * v;
     } else if (with_gradient) {
-      chol.transpose().solveInPlace(v);  // v ← u = K⁻¹k
+      chol.transposeSolveInPlace(v);  // v ← u = K⁻¹k
       out.d_variance = -2.0 * jacobian.transpose() * v;
     }
   }
@@ -391,7 +374,7 @@ double GaussianProcess::logMarginalLikelihood(Eigen::Vector3d* gradient_log_para
     if (gradient_log_params != nullptr) gradient_log_params->setZero();
     return 0.0;
   }
-  return logLikelihoodFromFactor(chol_.topLeftCorner(n, n), weights_, positions_, values_,
+  return logLikelihoodFromFactor(chol_.toDense(), weights_, positions_, values_,
                                  hyperparameters_, gradient_log_params);
 }
 

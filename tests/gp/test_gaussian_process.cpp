@@ -273,6 +273,37 @@ TEST(GaussianProcess, AppendMatchesFullRefactor) {
   EXPECT_NEAR(incremental.predict({3.0, 3.0}).mean, dense.mean({3.0, 3.0}), 1e-7);
 }
 
+// Long missions: the factor is stored at its exact size, n(n+1)/2 doubles plus at most one
+// partly filled block of rows and the zeros of each block's corner (≤ 32 rows, ≤ 16 doubles a
+// row): ≤ (n + 32)(n + 64)/2 doubles, at every n; a copy predicts like the original.
+TEST(GaussianProcess, FactorIsStoredAtItsExactSize) {
+  const Dataset data = makeDataset(700, 17);
+  GaussianProcess gp;
+  const auto triangle = [](std::size_t rows) { return 8 * rows * (rows + 1) / 2; };
+  constexpr std::size_t kBlock = detail::PackedLowerTriangle::kRowsPerBlock;
+  const auto bound = [](std::size_t rows) { return 8 * (rows + kBlock) * (rows + 2 * kBlock) / 2; };
+  for (std::size_t i = 0; i < data.x.size(); ++i) {
+    gp.addSample(data.x[i], data.z[i]);
+    const std::size_t n = i + 1;
+    ASSERT_GE(gp.factorBytes(), triangle(n)) << "n = " << n;
+    ASSERT_LE(gp.factorBytes(), bound(n)) << "n = " << n;
+  }
+  // The capacity-doubling layout it replaces held 1024² doubles (8.4 MB) at n = 700.
+  EXPECT_LT(gp.factorBytes(), 8u * 1024u * 1024u / 2u);
+
+  const GaussianProcess copy = gp;
+  EXPECT_EQ(copy.factorBytes(), gp.factorBytes());
+  for (const Eigen::Vector2d& x : queryPoints(data)) {
+    const GpPrediction a = gp.predict(x);
+    const GpPrediction b = copy.predict(x);
+    EXPECT_EQ(a.mean, b.mean);
+    EXPECT_EQ(a.variance, b.variance);
+    EXPECT_EQ(a.d_variance, b.d_variance);
+  }
+  gp.setHyperparameters(gp.hyperparameters());  // refactor: the same exact size
+  EXPECT_LE(gp.factorBytes(), bound(data.x.size()));
+}
+
 TEST(GaussianProcess, DuplicateSamplesStayFiniteAndMatchTheClosedForm) {
   // m readings at one isolated point: μ = m s_f² z̄/(m s_f² + σ_n²),
   // σ² = s_f² σ_n²/(m s_f² + σ_n²).

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "riskplan/gp/packed_lower_triangle.h"
+
 namespace riskplan {
 
 // κ(x, x') = s_f² exp(−|x − x'|²/(2ℓ²)); measurement noise σ_n².
@@ -44,9 +46,10 @@ struct GpFitReport {
   std::string message;
 };
 
-// Storage: the lower Cholesky factor L of K = κ(X, X) + σ_n² I lives in the top-left n×n block
-// of a capacity×capacity matrix whose capacity doubles when full, so addSample costs O(n²)
-// amortised; a = K⁻¹z is kept current by triangular solves (K⁻¹ is never formed for queries).
+// Storage: the lower Cholesky factor L of K = κ(X, X) + σ_n² I is kept at its exact size in
+// blocks of rows (packed_lower_triangle.h, docs/math.md#gp-hazard; no capacity doubling), so
+// addSample costs O(n²) with no reallocation spike; a = K⁻¹z is kept current by triangular
+// solves (K⁻¹ is never formed for queries).
 // Const methods use only local scratch, so concurrent const calls from several threads are
 // safe; any non-const call needs exclusive access.
 class GaussianProcess {
@@ -95,11 +98,12 @@ class GaussianProcess {
   // see the .cpp), in hazard units².
   double addedJitter() const { return added_jitter_; }
 
+  // Bytes held by the Cholesky factor: ≤ 8·(n + 32)(n + 64)/2 (docs/math.md#gp-hazard).
+  std::size_t factorBytes() const { return chol_.allocatedBytes(); }
+
  private:
   // Rebuilds L, w and a from scratch for the current samples and hyperparameters (O(n³)).
   void refactor();
-  // Makes room for at least `rows` rows and columns in chol_, keeping the current factor.
-  void reserveFactor(Eigen::Index rows);
   GpPrediction posterior(const Eigen::Vector2d& x, bool with_gradient,
                          Eigen::Matrix2d* gradient_covariance) const;
   Eigen::Index size() const { return static_cast<Eigen::Index>(positions_.size()); }
@@ -109,8 +113,8 @@ class GaussianProcess {
   std::vector<double> values_;
   std::uint64_t revision_ = 0;
 
-  Eigen::MatrixXd chol_;     // top-left n×n: L, lower triangular; capacity = chol_.rows()
-  Eigen::VectorXd forward_;  // head(n): w = L⁻¹z, unchanged by an append except its new entry
+  detail::PackedLowerTriangle chol_;  // L, n rows
+  std::vector<double> forward_;       // w = L⁻¹z, unchanged by an append except its new entry
   Eigen::VectorXd weights_;  // a = K⁻¹z = L⁻ᵀw, size n
   double added_jitter_ = 0.0;
 };
