@@ -5,6 +5,7 @@
 //    shrunk so the GP grows to ~300 samples by the goal. One benchmark iteration is a whole
 //    episode; counters give the median, p95 and max of the per-step replanning time (the
 //    Ceres solve plus the dense collision check of the remaining plan). Target: median ≤ 10 ms.
+//    A second argument sets planner.igpmp2.replan_budget_s (ms; 0 = unbounded).
 //  BM_ReferenceProblemReplan: the batch reference problem of bench_batch_planner (point
 //    robot, circle at (5, 5), 50 states over 10 s, no risk), batch plan first, then 49
 //    replans where the executed state is pushed 0.02 m sideways off the plan before each.
@@ -35,12 +36,18 @@ double percentile(std::vector<double> v, double p) {
 void BM_CarScenarioReplan(benchmark::State& state) {
   Scenario scenario = loadScenario(std::string(RISKPLAN_SOURCE_DIR) + "/data/scenarios/experiment2_car.yaml");
   scenario.sensor.spacing = state.range(0) / 1000.0;  // m
+  if (state.range(1) > 0) scenario.planner.igpmp2.replan_budget_s = state.range(1) / 1000.0;
+  double over_budget = 0;
   double median = 0, p95 = 0, max = 0, samples = 0, lm_median = 0;
   for (auto _ : state) {
     const EpisodeResult result = runScenario(scenario);
     std::vector<double> lm_ms;
     for (const StepRecord& r : result.steps) {
       if (r.step > 0 && r.update.replanned) lm_ms.push_back(r.update.solver_iterations);
+    }
+    over_budget = 0;
+    for (const StepRecord& r : result.steps) {
+      over_budget += r.update.note.find("replan budget") != std::string::npos;
     }
     median = result.metrics.planning_time_median_ms;
     p95 = result.metrics.planning_time_p95_ms;
@@ -53,11 +60,23 @@ void BM_CarScenarioReplan(benchmark::State& state) {
   state.counters["replan_max_ms"] = max;
   state.counters["gp_samples_at_goal"] = samples;
   state.counters["lm_iterations_median"] = lm_median;
-  state.SetLabel("car, 50 intervals, M=5, risk on");
+  state.counters["steps_budget_ran_out"] = over_budget;
+  state.SetLabel(state.range(1) > 0 ? "car, 50 intervals, M=5, risk on, replan budget " +
+                                          std::to_string(state.range(1)) + " ms"
+                                    : "car, 50 intervals, M=5, risk on, unbounded");
 }
-// Sample spacing in mm: 100 (the shipped scenario, ~120 samples), 40 (~300 samples).
-BENCHMARK(BM_CarScenarioReplan)->Arg(100)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1)
-    ->Repetitions(3)->ReportAggregatesOnly(false);
+// {sample spacing in mm, replan budget in ms (0: unbounded)}: spacing 100 (the shipped scenario,
+// ~120 samples), 40 (~300 samples); the budget bounds the tail (planning_time_* counts the
+// whole decision step, so max may overrun by one LM iteration and the dense check).
+BENCHMARK(BM_CarScenarioReplan)
+    ->Args({100, 0})
+    ->Args({40, 0})
+    ->Args({100, 10})
+    ->Args({40, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(false);
 
 void BM_ReferenceProblemReplan(benchmark::State& state) {
   ObstacleSet obstacles;

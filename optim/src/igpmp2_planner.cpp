@@ -37,6 +37,11 @@ IncrementalGpmp2Planner::IncrementalGpmp2Planner(std::shared_ptr<const World> wo
   if (settings_.reference_points_per_interval < 0) {
     throw std::invalid_argument("IncrementalGpmp2Planner: reference_points_per_interval < 0");
   }
+  if (!(settings_.replan_budget_s > 0.0)) {
+    throw std::invalid_argument("IncrementalGpmp2Planner: replan_budget_s = " +
+                                formatNumber(settings_.replan_budget_s) +
+                                " must be positive (infinity: unbounded)");
+  }
 }
 
 Eigen::VectorXd IncrementalGpmp2Planner::heldState(const RobotState& state, int index,
@@ -179,7 +184,10 @@ void IncrementalGpmp2Planner::extendIfLate(const RobotState& state, PlanUpdate* 
   }
   const double time_left = remaining * plan_.dt();
   if (length <= settings_.extend_ratio * speed * time_left) return;
-  OptimizationResult result = optimizer_.optimize(retimed(state, remainingWaypoints()), 1);
+  const double budget_left = budgetLeft();
+  if (!(budget_left > 0.0)) return;
+  OptimizationResult result =
+      optimizer_.optimize(retimed(state, remainingWaypoints()), 1, budget_left);
   if (!result.solver.solution_usable) return;
   const DenseCheck check = checkRemainingOf(result.trajectory, 0);
   if (!check.collision_free) return;
@@ -219,11 +227,19 @@ PlanUpdate IncrementalGpmp2Planner::firstAccepted(const RobotState& state,
   update.replanned = true;
   update.plan_usable = false;
   std::string last_reason = "no initialisation gave a usable solution";
+  startBudget();
   const Trajectory previous = plan_;
   const int previous_current = current_;
   const double previous_start = start_time_;
   for (std::size_t k = 0; k < initial.size(); ++k) {
-    OptimizationResult result = optimizer_.optimize(initial[k], 1);
+    const double budget_left = budgetLeft();
+    if (!(budget_left > 0.0)) {
+      last_reason = "the replan budget of " + formatNumber(1e3 * settings_.replan_budget_s) +
+                    " ms was spent after " + std::to_string(k) + " of " +
+                    std::to_string(initial.size()) + " initialisations";
+      break;
+    }
+    OptimizationResult result = optimizer_.optimize(initial[k], 1, budget_left);
     update.solver_iterations += result.solver.iterations;
     if (!result.solver.solution_usable) continue;
     // Tentatively adopt to build the reference the acceptor judges; restore on refusal.
@@ -297,6 +313,14 @@ PlanUpdate IncrementalGpmp2Planner::followRoute(const RobotState& state,
   return update;
 }
 
+void IncrementalGpmp2Planner::startBudget() { call_started_ = std::chrono::steady_clock::now(); }
+
+double IncrementalGpmp2Planner::budgetLeft() const {
+  if (!std::isfinite(settings_.replan_budget_s)) return settings_.replan_budget_s;
+  return settings_.replan_budget_s -
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - call_started_).count();
+}
+
 double IncrementalGpmp2Planner::nextMoveEndTime(const RobotState& /*state*/) const {
   const int next = std::min(current_ + 1, plan_.numIntervals());
   return start_time_ + plan_.time(next);
@@ -321,7 +345,16 @@ PlanUpdate IncrementalGpmp2Planner::update(const RobotState& state) {
     update.planning_time_s = secondsSince(started);
     return update;
   }
-  OptimizationResult result = optimizer_.optimize(candidate, k + 1);
+  startBudget();
+  // Spent already (a budget under the setup time): the solve stops at its first iteration.
+  OptimizationResult result =
+      optimizer_.optimize(candidate, k + 1, std::max(0.0, budgetLeft()));
+  if (result.solver.termination_type == ceres::NO_CONVERGENCE &&
+      result.solver.solve_time_s >= settings_.replan_budget_s) {
+    update.note = "replan budget of " + formatNumber(1e3 * settings_.replan_budget_s) +
+                  " ms ran out after " + std::to_string(result.solver.iterations) +
+                  " iterations: best iterate";
+  }
   update.replanned = true;
   update.solver_iterations = result.solver.iterations;
   const DenseCheck check =

@@ -149,7 +149,8 @@ Trajectory TrajectoryOptimizer::initialTrajectory(const Eigen::VectorXd& start_q
                                 settings_.tie_break_offset_m);
 }
 
-OptimizationResult TrajectoryOptimizer::optimize(const Trajectory& initial, int first_free) const {
+OptimizationResult TrajectoryOptimizer::optimize(const Trajectory& initial, int first_free,
+                                                 double time_limit_s) const {
   if (initial.configurationDim() != robot_.configurationDim()) {
     throw std::invalid_argument("TrajectoryOptimizer::optimize: trajectory has d = " +
                                 std::to_string(initial.configurationDim()) +
@@ -160,13 +161,17 @@ OptimizationResult TrajectoryOptimizer::optimize(const Trajectory& initial, int 
         "TrajectoryOptimizer::optimize: first_free = " + std::to_string(first_free) +
         " outside [1, " + std::to_string(initial.numIntervals()) + "]");
   }
-  return robot_.configurationDim() == 2 ? optimizeImpl<2>(initial, first_free)
-                                        : optimizeImpl<3>(initial, first_free);
+  if (!(time_limit_s >= 0.0)) {
+    throw std::invalid_argument("TrajectoryOptimizer::optimize: time_limit_s = " +
+                                formatNumber(time_limit_s) + " must be non-negative");
+  }
+  return robot_.configurationDim() == 2 ? optimizeImpl<2>(initial, first_free, time_limit_s)
+                                        : optimizeImpl<3>(initial, first_free, time_limit_s);
 }
 
 template <int D>
-OptimizationResult TrajectoryOptimizer::optimizeImpl(const Trajectory& initial,
-                                                     int first_free) const {
+OptimizationResult TrajectoryOptimizer::optimizeImpl(const Trajectory& initial, int first_free,
+                                                     double time_limit_s) const {
   const auto start_time = std::chrono::steady_clock::now();
   OptimizationResult result;
   result.trajectory = initial;  // parameter blocks live here; never resized below
@@ -184,7 +189,9 @@ OptimizationResult TrajectoryOptimizer::optimizeImpl(const Trajectory& initial,
     const window_problem::WindowTerms window = builder.build(result.trajectory, first_free, problem);
 
     ceres::Solver::Summary summary;
-    ceres::Solve(solverOptions(settings_), &problem, &summary);
+    ceres::Solver::Options options = solverOptions(settings_);
+    options.max_solver_time_in_seconds = std::min(options.max_solver_time_in_seconds, time_limit_s);
+    ceres::Solve(options, &problem, &summary);
     report.solution_usable = summary.IsSolutionUsable();
     report.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
     report.termination_type = summary.termination_type;

@@ -190,6 +190,9 @@ void bindScenario(py::module_& m) {
       .def_property("max_iterations", [](const Scenario& s) { return s.planner.igpmp2.max_iterations; },
                     [](Scenario& s, int n) { s.planner.igpmp2.max_iterations = n; },
                     "planner.igpmp2.max_iterations")
+      .def_property("replan_budget_s", [](const Scenario& s) { return s.planner.igpmp2.replan_budget_s; },
+                    [](Scenario& s, std::optional<double> v) { s.planner.igpmp2.replan_budget_s = v; },
+                    "planner.igpmp2.replan_budget_s (None: unbounded, reproducible)")
       .def_property("bitstar_budget_s", [](const Scenario& s) { return s.planner.bitstar.budget_s; },
                     [](Scenario& s, double v) { s.planner.bitstar.budget_s = v; })
       .def_property("bitstar_max_iterations", [](const Scenario& s) { return s.planner.bitstar.max_iterations; },

@@ -381,6 +381,7 @@ void Checker::checkPlanner() const {
   positive(igpmp2.nonholonomic_sigma, g + "nonholonomic_sigma");
   positive(igpmp2.velocity_sigma, g + "velocity_sigma");
   atLeast(igpmp2.max_iterations, 1, g + "max_iterations");
+  if (igpmp2.replan_budget_s) positive(*igpmp2.replan_budget_s, g + "replan_budget_s");
   require(igpmp2.linear_solver == ceres::DENSE_QR ||
               igpmp2.linear_solver == ceres::SPARSE_NORMAL_CHOLESKY,
           g + "linear_solver", "must be dense_qr or sparse_normal_cholesky");

@@ -402,7 +402,8 @@ std::string readPlannerSection(YamlReader* reader, const YAML::Node& node, const
     const YamlSection igpmp2 = reader->section(
         section_planner.get("igpmp2"), section_planner.path("igpmp2"),
         {"intervals", "qc", "obstacle_sigma", "obstacle_epsilon", "interpolation_points",
-         "nonholonomic_sigma", "velocity_sigma", "max_iterations", "linear_solver"},
+         "nonholonomic_sigma", "velocity_sigma", "max_iterations", "linear_solver",
+         "replan_budget_s"},
         {{"support_states", "renamed to 'intervals' (it is N, the number of intervals: N + 1 "
                             "support states); write planner.igpmp2.intervals"}});
     igpmp2.read("intervals", &s.intervals);
@@ -413,6 +414,8 @@ std::string readPlannerSection(YamlReader* reader, const YAML::Node& node, const
     igpmp2.read("nonholonomic_sigma", &s.nonholonomic_sigma);
     igpmp2.read("velocity_sigma", &s.velocity_sigma);
     igpmp2.read("max_iterations", &s.max_iterations);
+    double replan_budget_s = 0.0;
+    if (igpmp2.read("replan_budget_s", &replan_budget_s)) s.replan_budget_s = replan_budget_s;
     if (igpmp2.has("linear_solver")) {
       s.linear_solver = reader->choice<ceres::LinearSolverType>(
           igpmp2.get("linear_solver"), igpmp2.path("linear_solver"),

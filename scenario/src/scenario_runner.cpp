@@ -26,6 +26,7 @@ IncrementalPlannerSettings igpmp2Settings(const Scenario& s, const ScenarioSetup
   settings.optimizer.use_risk = use_risk;
   settings.optimizer.user_terms = overrides.user_terms;
   settings.nominal_speed_mps = nominalSpeed(s);
+  if (s.planner.igpmp2.replan_budget_s) settings.replan_budget_s = *s.planner.igpmp2.replan_budget_s;
   return settings;
 }
 

@@ -136,8 +136,9 @@ std::string scenarioYaml(const Scenario& s, const std::string& header) {
       << "\n    nonholonomic_sigma: " << number(g.nonholonomic_sigma)
       << "\n    velocity_sigma: " << number(g.velocity_sigma)
       << "\n    max_iterations: " << g.max_iterations << "\n    linear_solver: "
-      << (g.linear_solver == ceres::DENSE_QR ? "dense_qr" : "sparse_normal_cholesky")
-      << "\n  bitstar:\n    budget_s: " << number(b.budget_s)
+      << (g.linear_solver == ceres::DENSE_QR ? "dense_qr" : "sparse_normal_cholesky");
+  if (g.replan_budget_s) out << "\n    replan_budget_s: " << number(*g.replan_budget_s);
+  out << "\n  bitstar:\n    budget_s: " << number(b.budget_s)
       << "\n    max_iterations: " << b.max_iterations
       << "\n    edge_resolution: " << number(b.edge_resolution)
       << "\n    trigger_beta: " << number(b.trigger_beta)

@@ -114,6 +114,50 @@ TEST(IncrementalPlanner, ReplanThatCannotBeCollisionFreeIsRejectedNotReported) {
   EXPECT_FALSE(update.note.empty());
 }
 
+// Bounded step: a budget no solve can meet returns the warm start itself as the best iterate
+// (and says so), a repair with it tries no initialisation and says why; a budget that never
+// binds gives bit-identical plans to no budget at all.
+TEST(IncrementalPlanner, AReplanBudgetBoundsTheReplanAndTheRepair) {
+  const RobotModel robot(RobotType::kPoint, {BodySphere{0.2, {0, 0}}});
+  IncrementalPlannerSettings tight = referenceSettings();
+  tight.replan_budget_s = 1e-9;
+  IncrementalGpmp2Planner bounded(centralObstacleWorld(), robot, tight, nullptr,
+                                  Eigen::Vector2d(9, 9));
+  ASSERT_TRUE(bounded.start({0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()}).plan_usable);
+  const Trajectory before = bounded.trajectory();
+  RobotState pushed = stateAt(before, 1);
+  pushed.q[1] += 0.3;  // far enough off the plan that an unbounded replan moves x_2 …
+  const PlanUpdate update = bounded.update(pushed);
+  EXPECT_LE(update.solver_iterations, 1);  // Ceres reads the clock after an iteration
+  EXPECT_NE(update.note.find("replan budget"), std::string::npos) << update.note;
+  for (int i = 2; i <= before.numIntervals(); ++i) {  // … the best iterate is the warm start
+    ASSERT_EQ(std::memcmp(bounded.trajectory().state(i), before.state(i), 4 * sizeof(double)), 0);
+  }
+  const PlanUpdate repaired = bounded.repair(pushed, [](const auto&) { return true; });
+  EXPECT_FALSE(repaired.plan_usable);
+  EXPECT_NE(repaired.note.find("replan budget"), std::string::npos) << repaired.note;
+  EXPECT_EQ(repaired.solver_iterations, 0);
+
+  IncrementalPlannerSettings generous = referenceSettings();
+  generous.replan_budget_s = 1e3;
+  IncrementalGpmp2Planner a(centralObstacleWorld(), robot, generous, nullptr, Eigen::Vector2d(9, 9));
+  IncrementalGpmp2Planner b(centralObstacleWorld(), robot, referenceSettings(), nullptr,
+                            Eigen::Vector2d(9, 9));
+  a.start({0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()});
+  b.start({0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()});
+  const PlanUpdate ua = a.update(pushed);
+  const PlanUpdate ub = b.update(pushed);
+  EXPECT_GT(ub.solver_iterations, 0);
+  EXPECT_EQ(ua.solver_iterations, ub.solver_iterations);
+  EXPECT_EQ(a.trajectory().data(), b.trajectory().data());
+
+  IncrementalPlannerSettings bad = referenceSettings();
+  bad.replan_budget_s = 0.0;
+  EXPECT_THROW(IncrementalGpmp2Planner(centralObstacleWorld(), robot, bad, nullptr,
+                                       Eigen::Vector2d(9, 9)),
+               std::invalid_argument);
+}
+
 TEST(IncrementalPlanner, GpSamplesAddedBetweenReplansReachTheRiskFactor) {
   // Obstacle-free world; the GP starts with no hazard anywhere near the straight line.
   const auto world = std::make_shared<const World>(

@@ -238,6 +238,24 @@ TEST(Supervisor, OpenWorldAvoidingPlanStaysInsideAndUnderAlpha) {
   }
 }
 
+// A replan budget no solve can meet: every replan returns its warm start and every repair
+// finds the budget spent, so the supervisor alone keeps the robot safe. It never exceeds α on
+// the truth nor collides, and the run ends at the goal or with a verdict (never hangs).
+TEST(Supervisor, AReplanBudgetThatAlwaysRunsOutLeavesTheRobotSafe) {
+  HazardSource source;
+  source.centre = Eigen::Vector2d(5.0, 0.6);
+  Scenario s = oneSourceScenario(Eigen::Vector2d(1.0, 0.8), Eigen::Vector2d(9.0, 0.8), source);
+  s.planner.igpmp2.replan_budget_s = 1e-9;
+  const EpisodeResult r = runScenario(s);
+  EXPECT_TRUE(r.metrics.collision_free);
+  EXPECT_LE(r.metrics.max_true_hazard, s.risk.cost.alpha);
+  EXPECT_TRUE(r.metrics.goal_reached || r.metrics.infeasible || r.metrics.verdict == "time_limit")
+      << r.metrics.verdict;
+  int ran_out = 0;
+  for (const StepRecord& step : r.steps) ran_out += step.update.note.find("replan budget") != std::string::npos;
+  EXPECT_GT(ran_out, 0);
+}
+
 // A goal enclosed by a ring of hazard the robot has to learn: it must never exceed α on the
 // truth, and it ends either at the goal-less infeasible verdict or at the time limit, never by
 // driving through.

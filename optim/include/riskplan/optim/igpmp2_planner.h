@@ -3,6 +3,7 @@
 // every support state a warm replan of the remaining trajectory with the traversed states held.
 
 #include <Eigen/Core>
+#include <chrono>
 #include <limits>
 #include <memory>
 
@@ -30,6 +31,15 @@ struct IncrementalPlannerSettings {
   // repair(): lateral bends (m, sin profile to the line's left; negative = right) of the
   // straight line from the robot to the goal, tried after the re-timed last plan and the line.
   std::vector<double> repair_offsets_m{1.0, -1.0, 2.5, -2.5};
+  // Bounded step: the wall-clock budget of each planning call — update() (with its re-timing),
+  // and each repair() or followRoute() — shared by the solves inside it. A solve that runs out
+  // returns its best iterate, which the plan check then judges; a repair stops trying
+  // initialisations once the budget is spent, and the supervisor brakes or holds. A decision
+  // step that replans and then repairs takes about two budgets plus the dense checks. Per
+  // call, not per step: a step budget spent by the replan left no repair at all. Infinite =
+  // unbounded (the default), and only then are runs reproducible across machines; at 10 ms
+  // the shipped car scenario ends infeasible (docs/results.md, bounded replan step).
+  double replan_budget_s = std::numeric_limits<double>::infinity();
 };
 
 // Step k: the robot has reached support time t_k. The executed state (position, heading,
@@ -46,7 +56,8 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
  public:
   // goal_q: goal configuration (length d), reached at rest at the trajectory's end.
   // risk_cost may be null (risk-unaware planning). Throws std::invalid_argument for a goal of
-  // the wrong length, reference_points_per_interval < 0, or what TrajectoryOptimizer rejects.
+  // the wrong length, reference_points_per_interval < 0, replan_budget_s ≤ 0 or NaN, or what
+  // TrajectoryOptimizer rejects.
   // update() throws std::invalid_argument unless state.t is the next support time.
   IncrementalGpmp2Planner(std::shared_ptr<const World> world, RobotModel robot,
                           IncrementalPlannerSettings settings,
@@ -108,6 +119,9 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   // max_interval_ratio cap]: the interval count of a plan re-timed or laid along a path.
   int intervalsAt(double length_m, double speed_mps, double dt) const;
   double intervalDuration() const;  // Δ of the plan, or of the first plan before there is one
+  // Seconds left of replan_budget_s in the current planning call (startBudget() at its start).
+  void startBudget();
+  double budgetLeft() const;
 
   TrajectoryOptimizer optimizer_;
   IncrementalPlannerSettings settings_;
@@ -116,6 +130,7 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   OptimizationResult last_result_;
   int current_ = 0;
   double start_time_ = 0.0;
+  std::chrono::steady_clock::time_point call_started_;  // of the current planning call
 };
 
 }  // namespace riskplan

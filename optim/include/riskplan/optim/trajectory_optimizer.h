@@ -6,6 +6,7 @@
 #include <ceres/types.h>
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -141,7 +142,12 @@ class TrajectoryOptimizer {
   // first_free ∈ [1, N]; with first_free = N nothing is free and initial is returned as is.
   // Throws std::invalid_argument for a trajectory of the wrong dimension or a bad first_free;
   // exceptions thrown by a user term propagate.
-  OptimizationResult optimize(const Trajectory& initial, int first_free = 1) const;
+  // time_limit_s caps this solve's wall-clock time below settings().max_solver_time_s; when it
+  // binds, Ceres stops with NO_CONVERGENCE and the best iterate so far (LM only ever accepts a
+  // lower cost), which is usable: the caller's checks decide (IncrementalPlannerSettings::
+  // replan_budget_s).
+  OptimizationResult optimize(const Trajectory& initial, int first_free = 1,
+                              double time_limit_s = std::numeric_limits<double>::infinity()) const;
 
   // The independent dense check (dense_check.h) of any trajectory, with this world's checker.
   DenseCheck evaluatePlan(const Trajectory& trajectory) const;
@@ -156,7 +162,8 @@ class TrajectoryOptimizer {
 
  private:
   template <int D>
-  OptimizationResult optimizeImpl(const Trajectory& initial, int first_free) const;
+  OptimizationResult optimizeImpl(const Trajectory& initial, int first_free,
+                                  double time_limit_s) const;
 
   std::shared_ptr<const World> world_;
   RobotModel robot_;

@@ -132,6 +132,9 @@ struct Igpmp2Settings {
   double velocity_sigma = defaultOptimizerSettings().speed_sigma;  // m/s, speed-limit hinge
   int max_iterations = defaultOptimizerSettings().max_iterations;  // Ceres iterations per solve
   ceres::LinearSolverType linear_solver = defaultOptimizerSettings().linear_solver;
+  // Wall-clock budget of each planning call (IncrementalPlannerSettings::replan_budget_s);
+  // unset = unbounded (the only reproducible setting).
+  std::optional<double> replan_budget_s;
 };
 
 // `planner.bitstar:` — the keys of BitStarPlannerSettings (optim/bitstar_planner.h), with its
