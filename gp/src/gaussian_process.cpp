@@ -226,7 +226,10 @@ void GaussianProcess::addSample(const Eigen::Vector2d& position, double value) {
   }
   const double d = std::sqrt(d2);
   const Eigen::Map<const Eigen::VectorXd> forward(forward_.data(), n);
-  forward_.push_back((value - l.dot(forward)) / d);
+  const double innovation = value - l.dot(forward);  // l·w = k*ᵀK⁻¹z = μ(x*) before the append
+  forward_.push_back(innovation / d);
+  innovations_.push_back(innovation);
+  innovation_variances_.push_back(d2);
   chol_.appendRow(l, d);
 
   positions_.push_back(position);
@@ -239,6 +242,8 @@ void GaussianProcess::addSample(const Eigen::Vector2d& position, double value) {
 void GaussianProcess::setHyperparameters(const GpHyperparameters& hyperparameters) {
   validateHyperparameters(hyperparameters, "GaussianProcess::setHyperparameters");
   hyperparameters_ = hyperparameters;
+  innovations_.clear();
+  innovation_variances_.clear();
   refactor();
   ++revision_;
 }
@@ -437,6 +442,8 @@ GpFitReport GaussianProcess::fitHyperparameters(const GpHyperparameterBounds& bo
   }
   if (have_solution) {
     hyperparameters_ = map.toHyperparameters(best_u.data(), nullptr);
+    innovations_.clear();
+    innovation_variances_.clear();
     refactor();
     ++revision_;
   } else {

@@ -16,6 +16,27 @@ namespace {
 // The last reading anchors a second forecast when it is at most this far from the robot.
 constexpr double kReadingForecastRangeM = 0.5;
 
+// Only predictions made next to data count: a predictive variance at most this many σ_n².
+// Far from data (the first readings, a new area) an innovation measures the prior's spread,
+// not the lag of a GP that has the slope in view.
+constexpr double kBiasMaxVarianceInNoiseUnits = 4.0;
+
+// max(0, mean of the last `window` innovations predicted next to data) (docs/math.md#plan-check,
+// forecast bias).
+double forecastBias(const GaussianProcess& gp, int window) {
+  const std::vector<double>& innovations = gp.innovations();
+  const std::vector<double>& variances = gp.innovationVariances();
+  const double max_variance = kBiasMaxVarianceInNoiseUnits * gp.hyperparameters().noise_variance;
+  double sum = 0.0;
+  int counted = 0;
+  for (std::size_t i = innovations.size(); i-- > 0 && counted < window;) {
+    if (variances[i] > max_variance) continue;
+    sum += innovations[i];
+    ++counted;
+  }
+  return counted == 0 ? 0.0 : std::max(0.0, sum / counted);
+}
+
 void requirePositive(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw std::invalid_argument(std::string("PlanCheckSettings.") + name + " = " +
@@ -171,7 +192,8 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
   }
   const Eigen::Vector2d x0 = position(plan.front());
   const GpPrediction here = risk_->gp().predict(x0, settings_.extrapolate_slope);
-  const double risk_here = risk_->metric().value(here.mean, here.stddev);
+  const double bias = forecastBias(risk_->gp(), settings_.forecast_bias_window);
+  const double risk_here = risk_->metric().value(here.mean, here.stddev) + bias;
   const double execution_bound = std::max(settings_.alpha, risk_here);
   verdict.max_risk = risk_here;
   verdict.max_risk_execution = risk_here;
@@ -183,9 +205,10 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
                             (readings.back() - x0).norm() <= kReadingForecastRangeM;
   const Eigen::Vector2d xs = from_reading ? readings.back() : x0;
   const GpPrediction at_reading = from_reading ? risk_->gp().predict(xs, true) : here;
-  const double risk_reading = risk_->metric().value(at_reading.mean, at_reading.stddev);
+  const double risk_reading = risk_->metric().value(at_reading.mean, at_reading.stddev) + bias;
   auto test = [&](const Eigen::Vector2d& p, double t) -> bool {
     double r = risk_->risk(p);
+    if (in_execution) r += bias;
     if (in_execution && settings_.extrapolate_slope) {
       // r̂ = r_β(x₀) + max(0, ∇μ·u)(|p − x₀| + lag), u = (p − x₀)/|p − x₀| (math.md#plan-check).
       const double distance = (p - x0).norm();

@@ -140,6 +140,8 @@ void bindScenario(py::module_& m) {
                     [](Scenario& s, bool on) { s.risk.enabled = on; })
       .def_property("alpha", [](const Scenario& s) { return s.risk.cost.alpha; },
                     [](Scenario& s, double a) { s.risk.cost.alpha = a; })
+      .def_property("forecast_bias_window", [](const Scenario& s) { return s.risk.forecast_bias_window; },
+                    [](Scenario& s, int n) { s.risk.forecast_bias_window = n; }, "risk.forecast_bias_window")
       .def_property("alpha_plan", [](const Scenario& s) { return s.risk.alpha_plan; },
                     [](Scenario& s, std::optional<double> a) { s.risk.alpha_plan = a; },
                     "risk.alpha_plan as written (None: derived, see effective_alpha_plan())")

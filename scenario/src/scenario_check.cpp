@@ -23,6 +23,7 @@ constexpr int kMaxSupportStates = 100000;
 // Random Fourier features of a prior-sample hazard: each reading and figure cell costs M cosines.
 constexpr int kMaxPriorSampleFeatures = 100000;
 constexpr int kMaxHybridCandidates = 16;  // each is one iGPMP2 batch solve per search
+constexpr int kMaxForecastBiasWindow = 100000;  // readings (more than any mission holds)
 
 // The run budget (docs/scenarios.md, "Size limits"): what one replay may need, about 2 GB of
 // memory. Each limit is on the product that decides memory or time, estimated from the file
@@ -338,6 +339,8 @@ void Checker::checkRisk() const {
   finite(risk.cost.beta, "risk.beta");
   inRange(risk.cost.beta, 0.0, 1.0, true, "risk.beta", "(0, 1)");
   positive(risk.cost.alpha, "risk.alpha");
+  atLeast(risk.forecast_bias_window, 0, "risk.forecast_bias_window");
+  atMost(risk.forecast_bias_window, kMaxForecastBiasWindow, "risk.forecast_bias_window");
   if (risk.alpha_plan) {
     positive(*risk.alpha_plan, "risk.alpha_plan");
     require(*risk.alpha_plan <= risk.cost.alpha, "risk.alpha_plan",

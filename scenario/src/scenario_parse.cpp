@@ -346,7 +346,8 @@ void Parser::parseExpect(const Section& root) {
 
 const std::vector<std::string>& riskSectionKeys() {
   static const std::vector<std::string> keys{"enabled", "metric", "beta",  "alpha", "alpha_plan",
-                                             "gamma",   "gradient", "sigma", "check", "mode"};
+                                             "gamma",   "gradient", "sigma", "check", "mode",
+                                             "forecast_bias_window"};
   return keys;
 }
 
@@ -370,6 +371,7 @@ void readRiskSection(YamlReader* reader, const YAML::Node& node, const std::stri
   section_risk.read("sigma", &risk.sigma);
   double alpha_plan = 0.0;
   if (section_risk.read("alpha_plan", &alpha_plan)) risk.alpha_plan = alpha_plan;
+  section_risk.read("forecast_bias_window", &risk.forecast_bias_window);
   if (section_risk.has("check")) {
     risk.check_whole_plan = reader->choice<bool>(section_risk.get("check"), section_risk.path("check"),
                                          {{"whole_plan", true}, {"execution", false}});

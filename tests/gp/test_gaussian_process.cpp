@@ -304,6 +304,26 @@ TEST(GaussianProcess, FactorIsStoredAtItsExactSize) {
   EXPECT_LE(gp.factorBytes(), bound(data.x.size()));
 }
 
+// Each innovation is the reading minus the mean predicted there from the samples before it,
+// with that prediction's variance (+ σ_n²), and a refit clears them (they belong to the old
+// model).
+TEST(GaussianProcess, InnovationsAreReadingsMinusThePriorPrediction) {
+  const Dataset data = makeDataset(60, 5);
+  GaussianProcess gp;
+  for (std::size_t i = 0; i < data.x.size(); ++i) {
+    const double predicted = gp.predictMean(data.x[i]);
+    const double predicted_variance = gp.predict(data.x[i], false).variance;
+    gp.addSample(data.x[i], data.z[i]);
+    ASSERT_EQ(gp.innovations().size(), i + 1);
+    EXPECT_NEAR(gp.innovations().back(), data.z[i] - predicted, 1e-9 * (1.0 + std::abs(data.z[i])));
+    EXPECT_NEAR(gp.innovationVariances().back(),
+                predicted_variance + gp.hyperparameters().noise_variance, 1e-7);
+  }
+  gp.setHyperparameters(gp.hyperparameters());
+  EXPECT_TRUE(gp.innovations().empty());
+  EXPECT_TRUE(gp.innovationVariances().empty());
+}
+
 TEST(GaussianProcess, DuplicateSamplesStayFiniteAndMatchTheClosedForm) {
   // m readings at one isolated point: μ = m s_f² z̄/(m s_f² + σ_n²),
   // σ² = s_f² σ_n²/(m s_f² + σ_n²).

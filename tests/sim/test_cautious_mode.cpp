@@ -112,19 +112,22 @@ TEST(CautiousMode, PriorDrawnHazardsStayUnderAlphaAtTheRiskLevel) {
 }
 
 // car_small episode 2, as the paper's optimistic mode runs it (its shipped prior, s_f² = 45,
-// prior risk 9.39 just under α = 10), drives up a source's flank to g = 10.5 > α. In cautious
+// prior risk 9.39 just under α = 10, and no forecast bias in the plan check: with it this
+// episode stays under α, g = 8.6), drives up a source's flank to g = 10.5 > α. In cautious
 // mode with a prior that makes unexplored space unsafe (s_f² = 400) the car stops where it
 // can no longer certify progress and ends with the verdict, under α and collision-free.
 TEST(CautiousMode, OptimisticExceedsAlphaWhereCautiousStaysUnder) {
   const CampaignConfig config = shippedCampaign("car_small");
-  const Scenario optimistic =
+  Scenario optimistic =
       variantScenario(config, episodeScenario(config, 2), variantIndex(config, "cvar"));
+  optimistic.risk.forecast_bias_window = 0;
   ASSERT_FALSE(optimistic.risk.cautious);
   const EpisodeResult o = runScenario(optimistic);
   EXPECT_GT(o.metrics.max_true_hazard, optimistic.risk.cost.alpha);
 
   Scenario cautious = optimistic;
   cautious.risk.cautious = true;
+  cautious.risk.forecast_bias_window = Scenario{}.risk.forecast_bias_window;  // as shipped
   cautious.gp.hyperparameters.signal_variance = 400.0;
   checkScenarioValues(cautious);
   const EpisodeResult c = runScenario(cautious);

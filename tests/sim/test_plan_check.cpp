@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 
 #include "riskplan/core/hazard_field.h"
@@ -119,6 +120,77 @@ struct PlumeApproach {
     return out;
   }
 };
+
+// Forecast bias: a point robot has climbed a plume of gain 120 under the shipped point prior
+// (s_f² = 196, ℓ = 1: prior slopes of about 14 per metre, the plume's flank 60), its readings
+// every 0.1 m up to where it stands, and now turns to ride the slope sideways (+y), where the
+// slope forecast adds nothing. The GP's mean lags the readings (positive innovations) and so
+// under-states the level it stands at. Swept over where it turns and how fast: with the bias
+// every move whose braking point is above α on the truth is refused, and the robot still moves
+// where the truth stays well under α. (Here the slope forecast alone already refuses the
+// unsafe moves; the episodes below are where it did not.)
+TEST(PlanCheck, WithTheForecastBiasMovesAlongASlopeStaySafeAndPossible) {
+  const RobotModel point(RobotType::kPoint, {BodySphere{0.2, Eigen::Vector2d::Zero()}});
+  const Eigen::Vector2d centre(6.0, 5.0);
+  const auto truth = [&](const Eigen::Vector2d& p) {
+    return 120.0 * std::exp(-(p - centre).squaredNorm() / (2.0 * 0.8 * 0.8));
+  };
+  PlanCheckSettings with_bias;
+  with_bias.alpha = 30.0;
+  with_bias.risk_whole_plan = false;
+  with_bias.forecast_lag_m = 0.1;
+  with_bias.forecast_bias_window = 10;
+  int unsafe = 0, safe_passed_with = 0;
+  for (double x0 = 3.5; x0 <= 5.2 + 1e-9; x0 += 0.05) {
+    auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{196.0, 1.0, 0.5});
+    for (double x = 1.0; x <= x0 + 1e-9; x += 0.1) {
+      gp->addSample(Eigen::Vector2d(x, 5.0), truth(Eigen::Vector2d(x, 5.0)));
+    }
+    RiskCostParameters parameters;  // CVaR, β = 0.05
+    parameters.alpha = 30.0;
+    const auto risk = std::make_shared<const RiskCost>(gp, parameters);
+    const PlanCheck biased(openWorld(), point, with_bias, risk);
+    const Eigen::Vector2d start = gp->positions().back();
+    for (const double v : {0.2, 0.4}) {
+      std::vector<ReferenceSample> plan;
+      for (int i = 0; i <= 40; ++i) {
+        const double t = 0.05 * i;
+        plan.push_back({t, Eigen::Vector2d(start + Eigen::Vector2d(0.0, v * t)), Eigen::Vector2d(0.0, v)});
+      }
+      const double decision = 0.24;
+      const Eigen::Vector2d stop = start + Eigen::Vector2d(0.0, v * decision + biased.stoppingDistance(v));
+      const double worst = std::max(truth(start), truth(stop));
+      const bool passed_with = biased.check(plan, 0.0, decision).accepted;
+      if (worst > with_bias.alpha) {
+        ++unsafe;
+        EXPECT_FALSE(passed_with) << "x0 " << start.x() << ", v " << v << ": g = " << worst;
+      } else if (worst < 0.5 * with_bias.alpha) {
+        safe_passed_with += passed_with;
+      }
+    }
+  }
+  EXPECT_GT(unsafe, 0);
+  EXPECT_GT(safe_passed_with, 0);
+}
+
+// point_small episode 34 (cvar) rode the α contour above α on the truth without the forecast
+// bias (g = 30.8 at t = 16.5 s, replayed at its introduction; episodes 40 and 55 did the same
+// later); with it the robot stays under α. Cut at 20 s of mission time to keep the suite short;
+// skipped under the sanitizers (5-10x slower; the same code runs in the shorter tests).
+TEST(Supervisor, TheForecastBiasKeepsAContourRidingEpisodeUnderAlpha) {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "two 20 s episodes";
+  const CampaignConfig config =
+      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/point_small.yaml");
+  Scenario s = variantScenario(config, episodeScenario(config, 34), 0);
+  s.mission_time_limit_s = 20.0;
+  ASSERT_EQ(s.risk.forecast_bias_window, 10);
+  const EpisodeResult with_bias = runScenario(s);
+  EXPECT_LE(with_bias.metrics.max_true_hazard, s.risk.cost.alpha);
+  EXPECT_TRUE(with_bias.metrics.collision_free);
+  s.risk.forecast_bias_window = 0;
+  const EpisodeResult without = runScenario(s);
+  EXPECT_GT(without.metrics.max_true_hazard, s.risk.cost.alpha);  // the gap the bias closes
+}
 
 TEST(Supervisor, ASlowedPlanKeepsItsPathAndShrinksTheNextMoveUntilItPasses) {
   const PlumeApproach approach;

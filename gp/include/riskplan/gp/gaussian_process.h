@@ -64,6 +64,13 @@ class GaussianProcess {
   std::size_t numSamples() const;
   const std::vector<Eigen::Vector2d>& positions() const { return positions_; }
   const std::vector<double>& values() const { return values_; }
+  // Innovation of each sample: z_i − μ_{i−1}(x_i), the reading minus the mean the GP predicted
+  // there from the samples before it (docs/math.md#plan-check, forecast bias). Free: μ_{i−1}(x_i)
+  // = l·w in the bordered append. Cleared by setHyperparameters (the old predictions no
+  // longer belong to the model).
+  const std::vector<double>& innovations() const { return innovations_; }
+  // Its predictive variance σ²_{i−1}(x_i) + σ_n² (= d², the new pivot², also free).
+  const std::vector<double>& innovationVariances() const { return innovation_variances_; }
   const GpHyperparameters& hyperparameters() const { return hyperparameters_; }
 
   // Replaces the hyperparameters and refactors K (O(n³)).
@@ -111,6 +118,8 @@ class GaussianProcess {
   GpHyperparameters hyperparameters_;
   std::vector<Eigen::Vector2d> positions_;
   std::vector<double> values_;
+  std::vector<double> innovations_;
+  std::vector<double> innovation_variances_;
   std::uint64_t revision_ = 0;
 
   detail::PackedLowerTriangle chol_;  // L, n rows

@@ -54,6 +54,11 @@ struct PlanCheckSettings {
   // The forecast's lag: the mean at the robot extrapolates from a reading up to this far behind
   // (the sensor's spacing), so uphill the forecast adds the slope over this distance too.
   double forecast_lag_m = 0.0;
+  // Forecast bias: the mean of the last forecast_bias_window innovations (reading minus the
+  // GP's prediction before it, GaussianProcess::innovations), when positive, is added to r_β
+  // on the execution span. A GP whose prior understates the field lags a steep rise by about
+  // that much, exactly where the next move goes. 0 = off.
+  int forecast_bias_window = 0;
 };
 
 enum class PlanTest { kNone, kMalformed, kCollision, kKinematics, kRiskExecution, kRiskRemaining };

@@ -98,6 +98,9 @@ struct ScenarioRisk {
   // keep a margin. Absent: α − kAlphaPlanMarginFraction·(α − prior risk), see alphaPlan().
   std::optional<double> alpha_plan;
   bool check_whole_plan = true;  // `check: whole_plan | execution`, the plan check's span
+  // PlanCheckSettings::forecast_bias_window: readings whose mean innovation is added to r_β on
+  // the next move (0 = off). 10: one metre of readings at the shipped 0.1 m spacing.
+  int forecast_bias_window = 10;
   // `mode: optimistic | cautious`. Optimistic (the paper's): unexplored space carries the prior's
   // risk, under α, and is trusted. Cautious: the prior's risk is above α, and the robot only plans
   // inside the certified set {r_β ≤ α − δ} (docs/math.md#cautious-mode).
