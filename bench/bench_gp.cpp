@@ -11,6 +11,12 @@
 //                           exact-size factor against Eigen's dense triangular solve on the
 //                           same L held as an n×n matrix (the layout it replaced), n = 300,
 //                           1 000, 3 000; counter factor_MB: the bytes each layout holds.
+//   BM_RiskWindowOneByOne / BM_RiskWindowBatched: f and ∇f (exact, CVaR β = 0.05) at the 301
+//                           risk points of one car window (51 support + 250 interpolated, on a
+//                           line across the square), n = 300, 1 000, 3 000: evaluateCost per
+//                           point against evaluateCostMany (one multi-right-hand-side solve,
+//                           docs/math.md#risk-batch). Here s_f = 20 puts the bound above α
+//                           everywhere, so the skip rule settles nothing: the solve's worst case.
 // Query points lie inside the sampled square with the constraint violated at some of them.
 #include <benchmark/benchmark.h>
 
@@ -226,6 +232,30 @@ void BM_FactorSolveDense(benchmark::State& state) {
   state.SetLabel("n=" + std::to_string(state.range(0)));
 }
 
+std::vector<Eigen::Vector2d> windowPoints() {
+  std::vector<Eigen::Vector2d> points;
+  for (int k = 0; k <= 300; ++k) points.emplace_back(0.5 + 9.0 * k / 300.0, 4.0 + 2.0 * k / 300.0);
+  return points;
+}
+
+void BM_RiskWindowOneByOne(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const RiskCost cost(makeGp(n), RiskCostParameters{});
+  const std::vector<Eigen::Vector2d> points = windowPoints();
+  for (auto _ : state) {
+    for (const Eigen::Vector2d& p : points) benchmark::DoNotOptimize(cost.evaluateCost(p, true));
+  }
+  state.SetLabel("n=" + std::to_string(n) + ", 301 points");
+}
+
+void BM_RiskWindowBatched(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const RiskCost cost(makeGp(n), RiskCostParameters{});
+  const std::vector<Eigen::Vector2d> points = windowPoints();
+  for (auto _ : state) benchmark::DoNotOptimize(cost.evaluateCostMany(points, true));
+  state.SetLabel("n=" + std::to_string(n) + ", 301 points");
+}
+
 #define RISKPLAN_FACTOR_SIZES(bench)  \
   BENCHMARK(bench)                    \
       ->Arg(300)                      \
@@ -236,6 +266,8 @@ void BM_FactorSolveDense(benchmark::State& state) {
       ->ReportAggregatesOnly(true)
 RISKPLAN_FACTOR_SIZES(BM_FactorSolvePacked);
 RISKPLAN_FACTOR_SIZES(BM_FactorSolveDense);
+RISKPLAN_FACTOR_SIZES(BM_RiskWindowOneByOne);
+RISKPLAN_FACTOR_SIZES(BM_RiskWindowBatched);
 
 #define RISKPLAN_GP_SIZES(bench)      \
   BENCHMARK(bench)                    \

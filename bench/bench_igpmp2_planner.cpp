@@ -5,7 +5,8 @@
 //    shrunk so the GP grows to ~300 samples by the goal. One benchmark iteration is a whole
 //    episode; counters give the median, p95 and max of the per-step replanning time (the
 //    Ceres solve plus the dense collision check of the remaining plan). Target: median ≤ 10 ms.
-//    A second argument sets planner.igpmp2.replan_budget_s (ms; 0 = unbounded).
+//    A second argument sets planner.igpmp2.replan_budget_s (ms; 0 = unbounded), a third turns
+//    the batched risk evaluation off (0) or leaves it on (1, the default; factors/risk_batch.h).
 //  BM_ReferenceProblemReplan: the batch reference problem of bench_batch_planner (point
 //    robot, circle at (5, 5), 50 states over 10 s, no risk), batch plan first, then 49
 //    replans where the executed state is pushed 0.02 m sideways off the plan before each.
@@ -37,10 +38,12 @@ void BM_CarScenarioReplan(benchmark::State& state) {
   Scenario scenario = loadScenario(std::string(RISKPLAN_SOURCE_DIR) + "/data/scenarios/experiment2_car.yaml");
   scenario.sensor.spacing = state.range(0) / 1000.0;  // m
   if (state.range(1) > 0) scenario.planner.igpmp2.replan_budget_s = state.range(1) / 1000.0;
+  ScenarioOverrides overrides;
+  overrides.batch_risk_evaluations = state.range(2) != 0;
   double over_budget = 0;
   double median = 0, p95 = 0, max = 0, samples = 0, lm_median = 0;
   for (auto _ : state) {
-    const EpisodeResult result = runScenario(scenario);
+    const EpisodeResult result = runScenario(scenario, overrides);
     std::vector<double> lm_ms;
     for (const StepRecord& r : result.steps) {
       if (r.step > 0 && r.update.replanned) lm_ms.push_back(r.update.solver_iterations);
@@ -61,18 +64,21 @@ void BM_CarScenarioReplan(benchmark::State& state) {
   state.counters["gp_samples_at_goal"] = samples;
   state.counters["lm_iterations_median"] = lm_median;
   state.counters["steps_budget_ran_out"] = over_budget;
-  state.SetLabel(state.range(1) > 0 ? "car, 50 intervals, M=5, risk on, replan budget " +
-                                          std::to_string(state.range(1)) + " ms"
-                                    : "car, 50 intervals, M=5, risk on, unbounded");
+  state.SetLabel(std::string(state.range(2) != 0 ? "batched" : "one solve per factor") +
+                 (state.range(1) > 0 ? ", replan budget " + std::to_string(state.range(1)) + " ms"
+                                     : ", unbounded"));
 }
-// {sample spacing in mm, replan budget in ms (0: unbounded)}: spacing 100 (the shipped scenario,
-// ~120 samples), 40 (~300 samples); the budget bounds the tail (planning_time_* counts the
-// whole decision step, so max may overrun by one LM iteration and the dense check).
+// {sample spacing in mm, replan budget in ms (0: unbounded), batched risk (1) or not (0)}:
+// spacing 100 (the shipped scenario, ~120 samples), 40 (~300 samples); the budget bounds the
+// tail (planning_time_* counts the whole decision step, so max may overrun by one LM iteration
+// and the dense check).
 BENCHMARK(BM_CarScenarioReplan)
-    ->Args({100, 0})
-    ->Args({40, 0})
-    ->Args({100, 10})
-    ->Args({40, 10})
+    ->Args({100, 0, 1})
+    ->Args({100, 0, 0})
+    ->Args({40, 0, 1})
+    ->Args({40, 0, 0})
+    ->Args({100, 10, 1})
+    ->Args({40, 10, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->Repetitions(3)

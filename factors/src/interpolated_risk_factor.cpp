@@ -8,10 +8,13 @@ namespace riskplan {
 
 template <int D>
 InterpolatedRiskFactor<D>::InterpolatedRiskFactor(std::shared_ptr<const RiskCost> risk_cost,
-                                                  double sigma_risk, double dt_s, double tau_s)
+                                                  double sigma_risk, double dt_s, double tau_s,
+                                                  const RiskBatch* batch, int batch_slot)
     : risk_cost_(std::move(risk_cost)),
       inv_sigma_(1.0 / sigma_risk),
-      coefficients_(gpInterpolationCoefficients(tau_s, dt_s)) {
+      coefficients_(gpInterpolationCoefficients(tau_s, dt_s)),
+      batch_(batch),
+      batch_slot_(batch_slot) {
   validateRiskFactorArguments(risk_cost_, sigma_risk);
 }
 
@@ -24,8 +27,8 @@ bool InterpolatedRiskFactor<D>::Evaluate(double const* const* parameters, double
   const bool want_jacobian =
       jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
   double d_residual_d_q[D] = {};  // only p = q[0:2] enters
-  residuals[0] =
-      riskResidual(*risk_cost_, inv_sigma_, q_tau, want_jacobian ? d_residual_d_q : nullptr);
+  residuals[0] = riskResidual(*risk_cost_, inv_sigma_, q_tau,
+                              want_jacobian ? d_residual_d_q : nullptr, batch_, batch_slot_);
   if (want_jacobian) {
     gpChainConfigurationJacobian(c, D, d_residual_d_q, jacobians[0], jacobians[1]);
   }

@@ -295,6 +295,23 @@ void GaussianProcess::refactor() {
 // Each right-hand side is solved as its own vector: Eigen's blocked multi-column solver is
 // several times slower for 2–3 columns. All scratch is local, so concurrent const calls are
 // safe.
+namespace {
+
+// σ² clipped at 0, σ from the floored variance, ∇σ = ∇σ²/(2σ); shared by the one-point and
+// the batched posterior so both finish identically.
+void finishPrediction(double raw_variance, double variance_floor, bool with_gradient,
+                      GpPrediction& out) {
+  out.variance = std::max(raw_variance, 0.0);
+  out.stddev = std::sqrt(std::max(raw_variance, variance_floor));
+  if (with_gradient) {
+    out.d_stddev = out.d_variance / (2.0 * out.stddev);
+  } else {
+    out.d_mean.setZero();
+  }
+}
+
+}  // namespace
+
 GpPrediction GaussianProcess::posterior(const Eigen::Vector2d& x, bool with_gradient,
                                         Eigen::Matrix2d* gradient_covariance) const {
   const GpHyperparameters& h = hyperparameters_;
@@ -334,12 +351,87 @@ GpPrediction GaussianProcess::posterior(const Eigen::Vector2d& x, bool with_grad
       out.d_variance = -2.0 * jacobian.transpose() * v;
     }
   }
-  out.variance = std::max(raw_variance, 0.0);
-  out.stddev = std::sqrt(std::max(raw_variance, variance_floor));
-  if (with_gradient) {
-    out.d_stddev = out.d_variance / (2.0 * out.stddev);
-  } else {
-    out.d_mean.setZero();
+  finishPrediction(raw_variance, variance_floor, with_gradient, out);
+  return out;
+}
+
+std::vector<GpPrediction> GaussianProcess::predictMany(
+    const std::vector<Eigen::Vector2d>& xs, bool with_gradient,
+    std::vector<Eigen::Matrix2d>* gradient_covariances) const {
+  const Eigen::Index n = size();
+  const Eigen::Index m = static_cast<Eigen::Index>(xs.size());
+  std::vector<GpPrediction> out(xs.size());
+  if (gradient_covariances != nullptr) gradient_covariances->resize(xs.size());
+  if (n == 0) {  // the prior: nothing to batch
+    for (std::size_t k = 0; k < xs.size(); ++k) {
+      out[k] = posterior(xs[k], with_gradient,
+                         gradient_covariances != nullptr ? &(*gradient_covariances)[k] : nullptr);
+    }
+    return out;
+  }
+  const GpHyperparameters& h = hyperparameters_;
+  const double inv_l2 = 1.0 / (h.length_scale * h.length_scale);
+  const double variance_floor = kVarianceFloorFraction * h.signal_variance;
+  const bool covariance = gradient_covariances != nullptr;
+
+  // Right-hand sides, one solve for all: columns [0, m) are k(x_k); with the covariance,
+  // columns m + 2k and m + 2k + 1 are J(x_k) = ∂k/∂x (docs/math.md#risk-batch).
+  Eigen::MatrixXd rhs(n, covariance ? 3 * m : m);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector2d offset = xs[static_cast<std::size_t>(k)] - positions_[i];
+      const double kappa = h.signal_variance * std::exp(-0.5 * inv_l2 * offset.squaredNorm());
+      rhs(i, k) = kappa;
+      if (covariance) {
+        rhs(i, m + 2 * k) = -kappa * inv_l2 * offset.x();
+        rhs(i, m + 2 * k + 1) = -kappa * inv_l2 * offset.y();
+      }
+    }
+  }
+  // Σᵢ cᵢ ∂k(x_k)ᵢ/∂x = −Σᵢ cᵢ κᵢ (x_k − Xᵢ)/ℓ², from the kernel column (before the solve).
+  const auto kernelGradientProduct = [&](const Eigen::MatrixXd& kernel, Eigen::Index k,
+                                         const auto& c) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      sum += (c(i) * kernel(i, k)) * (xs[static_cast<std::size_t>(k)] - positions_[i]);
+    }
+    return Eigen::Vector2d(-inv_l2 * sum);
+  };
+  Eigen::MatrixXd kernel;
+  if (with_gradient && !covariance) kernel = rhs;  // d_variance needs k after the solve
+  for (Eigen::Index k = 0; k < m; ++k) {
+    GpPrediction& p = out[static_cast<std::size_t>(k)];
+    p.mean = rhs.col(k).dot(weights_);
+    if (with_gradient) {
+      p.d_mean = covariance ? Eigen::Vector2d(rhs.middleCols(m + 2 * k, 2).transpose() * weights_)
+                            : kernelGradientProduct(rhs, k, weights_);
+    }
+  }
+  chol_.solveColumnsInPlace(rhs);  // V = L⁻¹[k | J]
+  std::vector<double> raw_variance(xs.size());
+  for (Eigen::Index k = 0; k < m; ++k) {
+    raw_variance[static_cast<std::size_t>(k)] = h.signal_variance - rhs.col(k).squaredNorm();
+  }
+  if (covariance) {
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const auto v_jacobian = rhs.middleCols(m + 2 * k, 2);
+      (*gradient_covariances)[static_cast<std::size_t>(k)] =
+          h.signal_variance * inv_l2 * Eigen::Matrix2d::Identity() -
+          v_jacobian.transpose() * v_jacobian;
+      if (with_gradient) {
+        out[static_cast<std::size_t>(k)].d_variance = -2.0 * v_jacobian.transpose() * rhs.col(k);
+      }
+    }
+  } else if (with_gradient) {
+    chol_.transposeSolveColumnsInPlace(rhs);  // U = K⁻¹k
+    for (Eigen::Index k = 0; k < m; ++k) {
+      out[static_cast<std::size_t>(k)].d_variance =
+          -2.0 * kernelGradientProduct(kernel, k, rhs.col(k));
+    }
+  }
+  for (Eigen::Index k = 0; k < m; ++k) {
+    finishPrediction(raw_variance[static_cast<std::size_t>(k)], variance_floor, with_gradient,
+                     out[static_cast<std::size_t>(k)]);
   }
   return out;
 }

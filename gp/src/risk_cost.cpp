@@ -45,11 +45,17 @@ RiskCost::RiskCost(std::shared_ptr<const GaussianProcess> gp, RiskCostParameters
 // and ∇f = 0 where φ ≥ 0 (f ≡ 1 there; at φ = 0 the one-sided zero is taken).
 RiskCostValue RiskCost::evaluate(const Eigen::Vector2d& x, bool with_gradient) const {
   const bool conservative = parameters_.gradient_form == RiskGradientForm::kConservative;
-  Eigen::Matrix2d gradient_covariance;
+  Eigen::Matrix2d gradient_covariance = Eigen::Matrix2d::Zero();
   const GpPrediction prediction = (with_gradient && conservative)
                                       ? gp_->predictWithGradientCovariance(x, &gradient_covariance)
                                       : gp_->predict(x, with_gradient);
+  return fromPrediction(prediction, gradient_covariance, with_gradient);
+}
 
+RiskCostValue RiskCost::fromPrediction(const GpPrediction& prediction,
+                                       const Eigen::Matrix2d& gradient_covariance,
+                                       bool with_gradient) const {
+  const bool conservative = parameters_.gradient_form == RiskGradientForm::kConservative;
   RiskCostValue out;
   out.risk = metric_.value(prediction.mean, prediction.stddev);
   out.phi = parameters_.alpha - out.risk;
@@ -74,17 +80,49 @@ RiskCostValue RiskCost::evaluate(const Eigen::Vector2d& x, bool with_gradient) c
   return out;
 }
 
-RiskCostValue RiskCost::evaluateCost(const Eigen::Vector2d& x, bool with_gradient) const {
-  const double mean = gp_->predictMean(x);
+double RiskCost::riskUpperBound(const Eigen::Vector2d& x) const {
   const double prior_sd = std::sqrt(gp_->hyperparameters().signal_variance);
-  const double bound = mean + std::max(metric_.coefficient(), 0.0) * prior_sd;
-  if (bound <= parameters_.alpha) {
-    RiskCostValue out;  // cost 1, gradient 0: what evaluate() returns wherever r_β ≤ α
-    out.risk = bound;
-    out.phi = parameters_.alpha - bound;
-    return out;
-  }
+  return gp_->predictMean(x) + std::max(metric_.coefficient(), 0.0) * prior_sd;
+}
+
+bool RiskCost::skippable(const Eigen::Vector2d& x, RiskCostValue& out) const {
+  const double bound = riskUpperBound(x);
+  if (bound > parameters_.alpha) return false;
+  out = RiskCostValue{};  // cost 1, gradient 0: what evaluate() returns wherever r_β ≤ α
+  out.risk = bound;
+  out.phi = parameters_.alpha - bound;
+  return true;
+}
+
+RiskCostValue RiskCost::evaluateCost(const Eigen::Vector2d& x, bool with_gradient) const {
+  RiskCostValue out;
+  if (skippable(x, out)) return out;
   return evaluate(x, with_gradient);
+}
+
+std::vector<RiskCostValue> RiskCost::evaluateCostMany(const std::vector<Eigen::Vector2d>& xs,
+                                                      bool with_gradient) const {
+  std::vector<RiskCostValue> out(xs.size());
+  std::vector<std::size_t> unsettled;  // indices the skip rule cannot settle
+  std::vector<Eigen::Vector2d> points;
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    if (!skippable(xs[k], out[k])) {
+      unsettled.push_back(k);
+      points.push_back(xs[k]);
+    }
+  }
+  if (points.empty()) return out;
+  const bool conservative = parameters_.gradient_form == RiskGradientForm::kConservative;
+  std::vector<Eigen::Matrix2d> gradient_covariances;
+  const std::vector<GpPrediction> predictions = gp_->predictMany(
+      points, with_gradient, (with_gradient && conservative) ? &gradient_covariances : nullptr);
+  for (std::size_t j = 0; j < unsettled.size(); ++j) {
+    out[unsettled[j]] = fromPrediction(
+        predictions[j],
+        gradient_covariances.empty() ? Eigen::Matrix2d::Zero().eval() : gradient_covariances[j],
+        with_gradient);
+  }
+  return out;
 }
 
 double RiskCost::risk(const Eigen::Vector2d& x) const {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace riskplan {
@@ -67,14 +68,28 @@ DenseCheck denseCheck(const CollisionChecker& checker, const World& world, const
   report.num_dense_points = dense.numStates();
 
   if (risk_cost != nullptr) {
+    // max r_β over the dense points and the first point that attains it. r_β ≤ r̄ (the O(n)
+    // bound, math.md#risk-skip), so visiting the points by decreasing r̄ the scan can stop at
+    // the first r̄ below the best r_β so far: the same maximum, the same point, the same bits
+    // as evaluating r_β everywhere, at a fraction of the triangular solves.
     report.risk_evaluated = true;
     report.max_risk = -std::numeric_limits<double>::infinity();
+    std::vector<std::pair<double, int>> by_bound(static_cast<std::size_t>(dense.numStates()));
     for (int i = 0; i < dense.numStates(); ++i) {
+      by_bound[static_cast<std::size_t>(i)] = {
+          risk_cost->riskUpperBound(dense.q(i).head<2>()), i};
+    }
+    std::stable_sort(by_bound.begin(), by_bound.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    int best_index = -1;
+    for (const auto& [bound, i] : by_bound) {
+      if (bound < report.max_risk) break;  // no later point can reach the maximum
       const Eigen::Vector2d p = dense.q(i).head<2>();
       const double r = risk_cost->risk(p);
-      if (r > report.max_risk) {
+      if (r > report.max_risk || (r == report.max_risk && i < best_index)) {
         report.max_risk = r;
         report.max_risk_point = p;
+        best_index = i;
       }
     }
   }

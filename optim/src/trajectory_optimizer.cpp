@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -185,8 +186,16 @@ OptimizationResult TrajectoryOptimizer::optimizeImpl(const Trajectory& initial, 
     const bool use_risk = settings_.use_risk && risk_cost_ != nullptr;
     const window_problem::WindowBuilder<D> builder{world_->sdf, robot_, settings_, ConfigMatrix<D>(qc_),
                                    use_risk ? risk_cost_ : nullptr};
-    ceres::Problem problem;
-    const window_problem::WindowTerms window = builder.build(result.trajectory, first_free, problem);
+    // The batch is the problem's evaluation callback, so it must outlive the problem.
+    std::unique_ptr<RiskBatch> batch;
+    ceres::Problem::Options problem_options;
+    if (use_risk && settings_.batch_risk_evaluations) {
+      batch = std::make_unique<RiskBatch>(risk_cost_, D);
+      problem_options.evaluation_callback = batch.get();
+    }
+    ceres::Problem problem(problem_options);
+    const window_problem::WindowTerms window =
+        builder.build(result.trajectory, first_free, problem, batch.get());
 
     ceres::Solver::Summary summary;
     ceres::Solver::Options options = solverOptions(settings_);

@@ -72,7 +72,7 @@ double termsCost(const std::vector<Term>& terms, std::vector<double>& scratch) {
 
 template <int D>
 WindowTerms WindowBuilder<D>::build(Trajectory& trajectory, int first_free,
-                                  ceres::Problem& problem) const {
+                                  ceres::Problem& problem, RiskBatch* batch) const {
   WindowTerms window;
   const int n = trajectory.numIntervals();
   const int held = first_free - 1;
@@ -104,8 +104,13 @@ WindowTerms WindowBuilder<D>::build(Trajectory& trajectory, int first_free,
                                             settings.obstacle_sigma, dt, tau),
           x_i, x_next);
       if (risk && settings.risk_at_interpolated_points) {
-        add(kRisk, new InterpolatedRiskFactor<D>(risk_cost, settings.risk_sigma, dt, tau), x_i,
-            x_next);
+        // The factor's own coefficients (the same call), so the batch's p(τ) matches its bits.
+        const int slot = batch != nullptr ? batch->addInterpolatedPoint(
+                                                x_i, x_next, gpInterpolationCoefficients(tau, dt))
+                                          : -1;
+        add(kRisk,
+            new InterpolatedRiskFactor<D>(risk_cost, settings.risk_sigma, dt, tau, batch, slot),
+            x_i, x_next);
       }
     }
   }
@@ -114,7 +119,10 @@ WindowTerms WindowBuilder<D>::build(Trajectory& trajectory, int first_free,
     add(kObstacle,
         new ObstacleFactor<D>(sdf, robot, settings.obstacle_epsilon_m, settings.obstacle_sigma),
         x);
-    if (risk) add(kRisk, new RiskFactor<D>(risk_cost, settings.risk_sigma), x);
+    if (risk) {
+      const int slot = batch != nullptr ? batch->addSupportPoint(x) : -1;
+      add(kRisk, new RiskFactor<D>(risk_cost, settings.risk_sigma, batch, slot), x);
+    }
     if constexpr (D == 3) {  // d = 3 is the car (ObstacleFactor<3> checks the robot)
       add(kNonholonomic, new NonholonomicFactor(settings.nonholonomic_sigma), x);
     }

@@ -10,6 +10,7 @@
 
 #include "riskplan/core/robot_model.h"
 #include "riskplan/core/signed_distance_field.h"
+#include "riskplan/factors/risk_batch.h"
 #include "riskplan/factors/gp_motion_model.h"
 #include "riskplan/gp/risk_cost.h"
 #include "riskplan/optim/trajectory.h"
@@ -43,8 +44,11 @@ struct WindowBuilder {
   const ConfigMatrix<D> qc;
   const std::shared_ptr<const RiskCost> risk_cost;  // null: no risk factors
 
-  // Adds the window's blocks to `problem`, with trajectory's states as parameter blocks.
-  WindowTerms build(Trajectory& trajectory, int first_free, ceres::Problem& problem) const;
+  // Adds the window's blocks to `problem`, with trajectory's states as parameter blocks. With a
+  // batch (the problem's evaluation callback, on risk_cost), every risk factor's point is
+  // registered with it and the factor reads its slot.
+  WindowTerms build(Trajectory& trajectory, int first_free, ceres::Problem& problem,
+                    RiskBatch* batch = nullptr) const;
 };
 
 extern template struct WindowBuilder<2>;

@@ -25,6 +25,9 @@ IncrementalPlannerSettings igpmp2Settings(const Scenario& s, const ScenarioSetup
   settings.optimizer = optimizerSettings(s, setup.robot.configurationDim());
   settings.optimizer.use_risk = use_risk;
   settings.optimizer.user_terms = overrides.user_terms;
+  if (overrides.batch_risk_evaluations) {
+    settings.optimizer.batch_risk_evaluations = *overrides.batch_risk_evaluations;
+  }
   settings.nominal_speed_mps = nominalSpeed(s);
   if (s.planner.igpmp2.replan_budget_s) settings.replan_budget_s = *s.planner.igpmp2.replan_budget_s;
   return settings;

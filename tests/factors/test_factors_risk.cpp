@@ -11,6 +11,7 @@
 #include "riskplan/core/hazard_field.h"
 #include "riskplan/factors/gp_motion_model.h"
 #include "riskplan/factors/interpolated_risk_factor.h"
+#include "riskplan/factors/risk_batch.h"
 #include "riskplan/factors/risk_factor.h"
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/gp/risk_cost.h"
@@ -231,6 +232,79 @@ TEST_F(RiskFactorTest, InterpolatedConservativeJacobianIsChainedFormula) {
     EXPECT_NEAR(e.jacobians[1][j], c.psi_qq * g, 1e-12 * std::abs(g));
     EXPECT_NEAR(e.jacobians[1][2 + j], c.psi_qv * g, 1e-12 * std::abs(g));
   }
+}
+
+// A batch prepared at the factors' points gives each factor the value it computes alone (up to
+// rounding), Jacobians included, in both gradient forms; once a block moves, the stale slot is
+// not used and the factor is exact again; the numeric check runs through the batch path.
+TEST_F(RiskFactorTest, BatchedFactorsEqualTheirOwnEvaluation) {
+  const double dt = 0.2041;
+  double a[6] = {4.7, 4.6, 0.5, 1.2, 0.9, 0.3};   // near the peak: the skip rule cannot settle
+  double b[6] = {4.95, 4.8, 0.55, 1.1, 1.0, 0.2};
+  double far[6] = {3.1, 7.2, 0.0, 0.3, 0.0, 0.0};  // f = 1 there
+  for (const auto& cost : {exact_, conservative_}) {
+    RiskBatch batch(cost, 3);
+    const RiskFactor<3> alone_a(cost, kSigmaRisk), alone_far(cost, kSigmaRisk);
+    const InterpolatedRiskFactor<3> alone_mid(cost, kSigmaRisk, dt, 0.07);
+    const int slot_a = batch.addSupportPoint(a);
+    const RiskFactor<3> batched_a(cost, kSigmaRisk, &batch, slot_a);
+    const RiskFactor<3> batched_far(cost, kSigmaRisk, &batch, batch.addSupportPoint(far));
+    const InterpolatedRiskFactor<3> batched_mid(
+        cost, kSigmaRisk, dt, 0.07, &batch,
+        batch.addInterpolatedPoint(a, b, gpInterpolationCoefficients(0.07, dt)));
+    batch.PrepareForEvaluation(true, true);
+    ASSERT_EQ(batch.numBatches(), 1);
+    ASSERT_NE(batch.lookup(slot_a, Eigen::Vector2d(a[0], a[1]), true), nullptr);  // in use
+    const auto expectSame = [](const testing::Evaluation& batched,
+                               const testing::Evaluation& alone) {
+      ASSERT_EQ(batched.residuals.size(), alone.residuals.size());
+      EXPECT_NEAR(batched.residuals[0], alone.residuals[0],
+                  1e-10 * (1.0 + std::abs(alone.residuals[0])));
+      for (std::size_t block = 0; block < alone.jacobians.size(); ++block) {
+        for (std::size_t j = 0; j < alone.jacobians[block].size(); ++j) {
+          EXPECT_NEAR(batched.jacobians[block][j], alone.jacobians[block][j],
+                      1e-10 * (1.0 + std::abs(alone.jacobians[block][j])));
+        }
+      }
+    };
+    const testing::Evaluation e_a = evaluate(batched_a, {a});
+    EXPECT_GT(e_a.residuals[0], 0.0);
+    expectSame(e_a, evaluate(alone_a, {a}));
+    expectSame(evaluate(batched_mid, {a, b}), evaluate(alone_mid, {a, b}));
+    expectSame(evaluate(batched_far, {far}), evaluate(alone_far, {far}));
+    EXPECT_EQ(evaluate(batched_far, {far}).residuals[0], 0.0);
+    // Moved since the batch was prepared: the factor evaluates the new point itself.
+    a[0] += 0.13;
+    expectSame(evaluate(batched_a, {a}), evaluate(alone_a, {a}));
+    expectSame(evaluate(batched_mid, {a, b}), evaluate(alone_mid, {a, b}));
+    a[0] -= 0.13;
+  }
+  RiskBatch batch(exact_, 3);
+  const RiskFactor<3> batched(exact_, kSigmaRisk, &batch, batch.addSupportPoint(a));
+  batch.PrepareForEvaluation(true, true);
+  EXPECT_TRUE(jacobiansMatchNumeric(batched, {a}));
+}
+
+// Ceres' calls: a residual-only preparation is not used for a Jacobian, and a second call at
+// the same point with nothing new to compute runs no batch.
+TEST_F(RiskFactorTest, BatchPreparesGradientsOnlyWhenAsked) {
+  const double x[4] = {5.31, 4.83, 0.0, 0.0};
+  RiskBatch batch(exact_, 2);
+  const int slot = batch.addSupportPoint(x);
+  const Eigen::Vector2d p(x[0], x[1]);
+  EXPECT_EQ(batch.lookup(slot, p, false), nullptr);  // not prepared yet
+  batch.PrepareForEvaluation(false, true);
+  ASSERT_NE(batch.lookup(slot, p, false), nullptr);
+  EXPECT_EQ(batch.lookup(slot, p, true), nullptr);
+  batch.PrepareForEvaluation(false, false);
+  EXPECT_EQ(batch.numBatches(), 1);
+  batch.PrepareForEvaluation(true, false);
+  EXPECT_EQ(batch.numBatches(), 2);
+  ASSERT_NE(batch.lookup(slot, p, true), nullptr);
+  EXPECT_GT(batch.lookup(slot, p, true)->gradient.norm(), 0.0);
+  EXPECT_EQ(batch.lookup(slot + 1, p, false), nullptr);
+  EXPECT_THROW(RiskBatch(nullptr, 2), std::invalid_argument);
+  EXPECT_THROW(RiskBatch(exact_, 1), std::invalid_argument);
 }
 
 TEST_F(RiskFactorTest, RejectsBadArguments) {

@@ -324,6 +324,47 @@ TEST(GaussianProcess, InnovationsAreReadingsMinusThePriorPrediction) {
   EXPECT_TRUE(gp.innovationVariances().empty());
 }
 
+// One multi-right-hand-side solve for many points gives each point's one-point posterior up
+// to rounding: mean, variance, every gradient and the gradient covariance, at sizes inside one
+// row block, across several, and with no data at all.
+TEST(GaussianProcess, PredictManyEqualsOnePointPredictions) {
+  for (const std::size_t n : {std::size_t{0}, std::size_t{7}, std::size_t{100}}) {
+    const Dataset data = makeDataset(n == 0 ? 1 : static_cast<int>(n), 11);
+    GaussianProcess gp;
+    for (std::size_t i = 0; i < n; ++i) gp.addSample(data.x[i], data.z[i]);
+    std::vector<Eigen::Vector2d> xs = {data.x[0], Eigen::Vector2d(9.0, -7.0)};
+    for (int k = 0; k < 40; ++k) xs.emplace_back(-2.0 + 0.17 * k, 3.0 - 0.11 * k);
+    const auto near = [](double a, double b) {
+      return std::abs(a - b) <= 1e-9 * (1.0 + std::abs(b));
+    };
+    for (const bool with_gradient : {false, true}) {
+      std::vector<Eigen::Matrix2d> covariances;
+      const std::vector<GpPrediction> plain = gp.predictMany(xs, with_gradient);
+      const std::vector<GpPrediction> with_covariance =
+          gp.predictMany(xs, with_gradient, &covariances);
+      ASSERT_EQ(plain.size(), xs.size());
+      ASSERT_EQ(covariances.size(), xs.size());
+      for (std::size_t k = 0; k < xs.size(); ++k) {
+        const GpPrediction one = gp.predict(xs[k], with_gradient);
+        for (const GpPrediction* many : {&plain[k], &with_covariance[k]}) {
+          EXPECT_TRUE(near(many->mean, one.mean)) << n << " " << k;
+          EXPECT_TRUE(near(many->variance, one.variance)) << n << " " << k;
+          EXPECT_TRUE(near(many->stddev, one.stddev)) << n << " " << k;
+          for (int j = 0; j < 2; ++j) {
+            EXPECT_TRUE(near(many->d_mean(j), one.d_mean(j))) << n << " " << k;
+            EXPECT_TRUE(near(many->d_variance(j), one.d_variance(j))) << n << " " << k;
+            EXPECT_TRUE(near(many->d_stddev(j), one.d_stddev(j))) << n << " " << k;
+          }
+        }
+        const Eigen::Matrix2d covariance = gp.gradientCovariance(xs[k]);
+        for (int e = 0; e < 4; ++e) {
+          EXPECT_TRUE(near(covariances[k](e), covariance(e))) << n << " " << k;
+        }
+      }
+    }
+  }
+}
+
 TEST(GaussianProcess, DuplicateSamplesStayFiniteAndMatchTheClosedForm) {
   // m readings at one isolated point: μ = m s_f² z̄/(m s_f² + σ_n²),
   // σ² = s_f² σ_n²/(m s_f² + σ_n²).

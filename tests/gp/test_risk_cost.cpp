@@ -273,5 +273,46 @@ TEST(RiskCost, EvaluateCostIsBitIdenticalToEvaluateAndSkipsWhereTheBoundAllows) 
   }
 }
 
+
+// The batched evaluation over a grid that spans the hot source, its flanks and unexplored
+// space: the skip rule settles the same points with the same bits, and the batched posterior
+// gives every other point evaluateCost's value and gradient up to rounding, in every metric
+// and gradient form (math.md#risk-batch).
+TEST(RiskCost, EvaluateCostManyEqualsEvaluateCostAtEveryPoint) {
+  const std::shared_ptr<GaussianProcess> gp = makeGp();
+  std::vector<Eigen::Vector2d> points;
+  for (double x = -5.0; x <= 5.0; x += 0.35) {
+    for (double y = -5.0; y <= 5.0; y += 0.35) points.emplace_back(x, y);
+  }
+  for (RiskMetricKind kind : kKinds) {
+    for (RiskGradientForm form : {RiskGradientForm::kExact, RiskGradientForm::kConservative}) {
+      const RiskCost cost(gp, makeParameters(kind, form));
+      for (const bool with_gradient : {false, true}) {
+        const std::vector<RiskCostValue> batched = cost.evaluateCostMany(points, with_gradient);
+        ASSERT_EQ(batched.size(), points.size());
+        int above = 0;
+        for (std::size_t k = 0; k < points.size(); ++k) {
+          const RiskCostValue one = cost.evaluateCost(points[k], with_gradient);
+          const double scale = 1.0 + std::abs(one.cost);
+          ASSERT_NEAR(batched[k].cost, one.cost, 1e-11 * scale) << points[k].transpose();
+          ASSERT_NEAR(batched[k].risk, one.risk, 1e-10 * (1.0 + std::abs(one.risk)));
+          for (int j = 0; j < 2; ++j) {
+            ASSERT_NEAR(batched[k].gradient(j), one.gradient(j),
+                        1e-10 * (1.0 + std::abs(one.gradient(j))))
+                << points[k].transpose() << " component " << j;
+          }
+          if (one.cost > 1.0) ++above;
+          if (one.cost == 1.0 && one.gradient.isZero(0.0)) {
+            EXPECT_EQ(batched[k].cost, 1.0);
+          }
+        }
+        EXPECT_GT(above, 10) << toString(kind);
+      }
+    }
+  }
+  const RiskCost var(gp, makeParameters(RiskMetricKind::kValueAtRisk, RiskGradientForm::kExact));
+  EXPECT_TRUE(var.evaluateCostMany({}).empty());
+}
+
 }  // namespace
 }  // namespace riskplan

@@ -368,6 +368,62 @@ TEST_F(RiskPlanTest, RiskFactorMovesThePathOutOfTheHighCvarRegion) {
   expectEndpointsHeld(initial, aware.trajectory);
 }
 
+// The dense check visits points by decreasing bound and stops early; it must report exactly
+// what evaluating r_β at every dense point reports: the same maximum and the first point
+// attaining it, bit for bit, for plans across the peak, along its flank and far from it.
+TEST_F(RiskPlanTest, DenseCheckMaxRiskIsTheMaximumOverEveryDensePoint) {
+  const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> plans = {
+      {vec({1, 1}), vec({9, 9})}, {vec({1, 3.5}), vec({9, 4.5})}, {vec({0.5, 9}), vec({9.5, 9.5})}};
+  for (const auto& [from, to] : plans) {
+    const Trajectory plan = straightLineTrajectory(from, to, 20, 8.0);
+    const DenseCheck report = evaluatePlan(*world_, pointRobot(), plan, risk_.get());
+    ASSERT_TRUE(report.risk_evaluated);
+    // dense = N (k + 1) + 1 states for k interior points per interval.
+    const int per_interval = (report.num_dense_points - 1) / plan.numIntervals() - 1;
+    const Trajectory dense = densify(plan, per_interval);
+    ASSERT_EQ(dense.numStates(), report.num_dense_points);
+    double worst = -std::numeric_limits<double>::infinity();
+    Eigen::Vector2d worst_point = Eigen::Vector2d::Zero();
+    for (int i = 0; i < dense.numStates(); ++i) {
+      const double r = risk_->risk(dense.q(i).head<2>());
+      if (r > worst) {
+        worst = r;
+        worst_point = dense.q(i).head<2>();
+      }
+    }
+    EXPECT_EQ(report.max_risk, worst) << from.transpose();
+    EXPECT_EQ(report.max_risk_point.x(), worst_point.x());
+    EXPECT_EQ(report.max_risk_point.y(), worst_point.y());
+  }
+}
+
+// The batched risk evaluation (one GP solve for every risk factor of a Ceres evaluation) and
+// one solve per factor optimise to the same plan: the values agree to rounding, so the LM
+// steps and the result agree to far below a millimetre.
+TEST_F(RiskPlanTest, BatchedRiskEvaluationGivesTheSamePlan) {
+  OptimizerSettings batched_settings;
+  OptimizerSettings alone_settings;
+  alone_settings.batch_risk_evaluations = false;
+  for (const bool car : {false, true}) {
+    const RobotModel robot = car ? carRobot() : pointRobot();
+    const TrajectoryOptimizer batched(world_, robot, batched_settings, risk_);
+    const TrajectoryOptimizer alone(world_, robot, alone_settings, risk_);
+    const Eigen::VectorXd start = car ? vec({1, 1, 0.785}) : vec({1, 1});
+    const Eigen::VectorXd goal = car ? vec({9, 9, 0.785}) : vec({9, 9});
+    const Trajectory initial = batched.initialTrajectory(start, goal);
+    const OptimizationResult a = batched.optimize(initial);
+    const OptimizationResult b = alone.optimize(initial);
+    ASSERT_TRUE(a.solver.solution_usable);
+    ASSERT_TRUE(b.solver.solution_usable);
+    EXPECT_GT(maxCvarAlong(initial), 2.0 * kAlpha);  // the risk factors did real work
+    EXPECT_EQ(a.solver.iterations, b.solver.iterations) << (car ? "car" : "point");
+    for (int i = 0; i < initial.numStates(); ++i) {
+      EXPECT_LT((a.trajectory.q(i) - b.trajectory.q(i)).norm(), 1e-6) << i;
+    }
+    EXPECT_NEAR(a.costs.risk, b.costs.risk, 1e-9 * (1.0 + b.costs.risk));
+  }
+}
+
 }  // namespace
 }  // namespace riskplan
 

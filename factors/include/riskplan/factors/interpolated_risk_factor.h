@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "riskplan/factors/gp_motion_model.h"
+#include "riskplan/factors/risk_batch.h"
 #include "riskplan/gp/risk_cost.h"
 
 namespace riskplan {
@@ -17,13 +18,14 @@ namespace riskplan {
 // Parameter blocks: x_i (2d), x_{i+1} (2d). Chain rule:
 //   ∂r/∂x_i = ∂r/∂q · [λ_qq I, λ_qv I],  ∂r/∂x_{i+1} = ∂r/∂q · [ψ_qq I, ψ_qv I],
 // with ∂r/∂q = [∇f/σ_risk, 0] in the gradient form RiskCost's parameters select (see
-// RiskFactor about the conservative form). τ ∈ [0, Δ] s from t_i.
+// RiskFactor about the conservative form). τ ∈ [0, Δ] s from t_i. A batch and slot as in
+// RiskFactor (the slot registered with RiskBatch::addInterpolatedPoint and this Δ, τ).
 template <int D>
 class InterpolatedRiskFactor final : public ceres::SizedCostFunction<1, 2 * D, 2 * D> {
  public:
   // Throws std::invalid_argument as RiskFactor, and unless Δ > 0 and 0 ≤ τ ≤ Δ.
   InterpolatedRiskFactor(std::shared_ptr<const RiskCost> risk_cost, double sigma_risk, double dt_s,
-                         double tau_s);
+                         double tau_s, const RiskBatch* batch = nullptr, int batch_slot = -1);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -32,6 +34,8 @@ class InterpolatedRiskFactor final : public ceres::SizedCostFunction<1, 2 * D, 2
   std::shared_ptr<const RiskCost> risk_cost_;
   double inv_sigma_;
   GpInterpolationCoefficients coefficients_;
+  const RiskBatch* batch_;
+  int batch_slot_;
 };
 
 extern template class InterpolatedRiskFactor<2>;

@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "riskplan/factors/risk_batch.h"
 #include "riskplan/gp/risk_cost.h"
 
 namespace riskplan {
@@ -19,11 +20,14 @@ namespace riskplan {
 // The factor reads the GP through the shared RiskCost (which shares the GP), so samples the
 // owner adds between solves are seen by the next evaluation; the GP must not change during a
 // solve (Ceres may evaluate residual blocks concurrently).
+// With a RiskBatch (the problem's evaluation callback) and the slot it gave this factor's point,
+// the factor reads the batch's value where it was prepared at this point (risk_batch.h).
 template <int D>
 class RiskFactor final : public ceres::SizedCostFunction<1, 2 * D> {
  public:
   // Throws std::invalid_argument for a null risk cost or σ_risk ≤ 0.
-  RiskFactor(std::shared_ptr<const RiskCost> risk_cost, double sigma_risk);
+  RiskFactor(std::shared_ptr<const RiskCost> risk_cost, double sigma_risk,
+             const RiskBatch* batch = nullptr, int batch_slot = -1);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -31,11 +35,15 @@ class RiskFactor final : public ceres::SizedCostFunction<1, 2 * D> {
  private:
   std::shared_ptr<const RiskCost> risk_cost_;
   double inv_sigma_;
+  const RiskBatch* batch_;
+  int batch_slot_;
 };
 
 // (f(p) − 1)/σ_risk at p = q[0:2]; if d_residual_d_p is non-null it receives ∇f/σ_risk.
+// f and ∇f come from the batch's slot where it holds p, else from risk_cost directly.
 double riskResidual(const RiskCost& risk_cost, double inv_sigma_risk, const double* q,
-                    double* d_residual_d_p);
+                    double* d_residual_d_p, const RiskBatch* batch = nullptr,
+                    int batch_slot = -1);
 
 // Shared constructor checks of the risk factors.
 void validateRiskFactorArguments(const std::shared_ptr<const RiskCost>& risk_cost,

@@ -87,6 +87,14 @@ class GaussianProcess {
   GpPrediction predictWithGradientCovariance(const Eigen::Vector2d& x,
                                              Eigen::Matrix2d* gradient_covariance) const;
 
+  // predict(x_k, with_gradient) at every x_k — and, with gradient_covariances non-null,
+  // predictWithGradientCovariance — through one multi-right-hand-side triangular solve for all
+  // points (docs/math.md#risk-batch): L is read once, not once per point. Equal to the
+  // one-point calls up to rounding (the block products sum in another order).
+  std::vector<GpPrediction> predictMany(
+      const std::vector<Eigen::Vector2d>& xs, bool with_gradient,
+      std::vector<Eigen::Matrix2d>* gradient_covariances = nullptr) const;
+
   // Cov[∂g/∂x | D] = (s_f²/ℓ²) I − J(x)ᵀ K⁻¹ J(x).
   Eigen::Matrix2d gradientCovariance(const Eigen::Vector2d& x) const;
 

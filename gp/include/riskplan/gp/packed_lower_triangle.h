@@ -57,27 +57,15 @@ class PackedLowerTriangle {
     return Eigen::Map<const Eigen::VectorXd>(rowData(i), i + 1);
   }
 
-  // b ← L⁻¹b over the first rows() entries of b.
-  void solveInPlace(Eigen::Ref<Eigen::VectorXd> b) const {
-    for (Eigen::Index first = 0; first < rows_; first += kRowsPerBlock) {
-      const Eigen::Index m = std::min(kRowsPerBlock, rows_ - first);
-      auto b_block = b.segment(first, m);
-      if (first > 0) b_block.noalias() -= rectangle(first, m) * b.head(first);
-      corner(first, m).triangularView<Eigen::Lower>().solveInPlace(b_block);
-    }
-  }
+  // b ← L⁻¹b and b ← L⁻ᵀb over the first rows() entries of b.
+  void solveInPlace(Eigen::Ref<Eigen::VectorXd> b) const { forwardSolve(b); }
+  void transposeSolveInPlace(Eigen::Ref<Eigen::VectorXd> b) const { backwardSolve(b); }
 
-  // b ← L⁻ᵀb over the first rows() entries of b.
-  void transposeSolveInPlace(Eigen::Ref<Eigen::VectorXd> b) const {
-    if (rows_ == 0) return;
-    for (Eigen::Index first = (rows_ - 1) / kRowsPerBlock * kRowsPerBlock; first >= 0;
-         first -= kRowsPerBlock) {
-      const Eigen::Index m = std::min(kRowsPerBlock, rows_ - first);
-      auto b_block = b.segment(first, m);
-      corner(first, m).transpose().triangularView<Eigen::Upper>().solveInPlace(b_block);
-      if (first > 0) b.head(first).noalias() -= rectangle(first, m).transpose() * b_block;
-    }
-  }
+  // The same for every column of B at once: the block recursions with matrix products (GEMM)
+  // in place of the matrix-vector ones, so m right-hand sides stream L through the cache once
+  // instead of m times (docs/math.md#risk-batch).
+  void solveColumnsInPlace(Eigen::Ref<Eigen::MatrixXd> b) const { forwardSolve(b); }
+  void transposeSolveColumnsInPlace(Eigen::Ref<Eigen::MatrixXd> b) const { backwardSolve(b); }
 
   // The factor as a dense n×n lower-triangular matrix (zeros above the diagonal).
   Eigen::MatrixXd toDense() const {
@@ -105,6 +93,28 @@ class PackedLowerTriangle {
   }
 
  private:
+  // The block recursions of the header comment, for a vector or a matrix of right-hand sides.
+  template <typename Rhs>
+  void forwardSolve(Rhs& b) const {
+    for (Eigen::Index first = 0; first < rows_; first += kRowsPerBlock) {
+      const Eigen::Index m = std::min(kRowsPerBlock, rows_ - first);
+      auto b_block = b.middleRows(first, m);
+      if (first > 0) b_block.noalias() -= rectangle(first, m) * b.topRows(first);
+      corner(first, m).template triangularView<Eigen::Lower>().solveInPlace(b_block);
+    }
+  }
+  template <typename Rhs>
+  void backwardSolve(Rhs& b) const {
+    if (rows_ == 0) return;
+    for (Eigen::Index first = (rows_ - 1) / kRowsPerBlock * kRowsPerBlock; first >= 0;
+         first -= kRowsPerBlock) {
+      const Eigen::Index m = std::min(kRowsPerBlock, rows_ - first);
+      auto b_block = b.middleRows(first, m);
+      corner(first, m).transpose().template triangularView<Eigen::Upper>().solveInPlace(b_block);
+      if (first > 0) b.topRows(first).noalias() -= rectangle(first, m).transpose() * b_block;
+    }
+  }
+
   using RowMajorMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
                                                      Eigen::RowMajor>,
                                  0, Eigen::OuterStride<>>;

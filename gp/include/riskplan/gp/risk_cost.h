@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <vector>
 
 #include "riskplan/gp/gaussian_process.h"
 #include "riskplan/gp/risk_metric.h"
@@ -40,6 +41,8 @@ class RiskCost {
 
   RiskCostValue evaluate(const Eigen::Vector2d& x, bool with_gradient = true) const;
   double risk(const Eigen::Vector2d& x) const;  // r_β(ĝ(x)) only
+  // r̄ = μ(x) + max(c_β, 0)·s_f ≥ risk(x), from the O(n) mean alone (σ ≤ s_f; math.md#risk-skip).
+  double riskUpperBound(const Eigen::Vector2d& x) const;
 
   // f and ∇f exactly as evaluate() gives them, skipping the posterior variance where it cannot
   // matter (docs/math.md#risk-skip): σ ≤ s_f, so r_β ≤ r̄ = μ + max(c_β, 0)·s_f, and where
@@ -47,12 +50,25 @@ class RiskCost {
   // and φ are the bound's, r̄ and α − r̄; elsewhere every field is evaluate()'s.
   RiskCostValue evaluateCost(const Eigen::Vector2d& x, bool with_gradient = true) const;
 
+  // evaluateCost at every x_k: the same skip rule point by point (so the same points are
+  // skipped, with the same bits), then one batched posterior (GaussianProcess::predictMany) for
+  // the points it cannot settle. Equal to evaluateCost up to rounding (docs/math.md#risk-batch).
+  std::vector<RiskCostValue> evaluateCostMany(const std::vector<Eigen::Vector2d>& xs,
+                                              bool with_gradient = true) const;
+
   const RiskCostParameters& parameters() const { return parameters_; }
   const RiskMetric& metric() const { return metric_; }
   const GaussianProcess& gp() const { return *gp_; }
   std::shared_ptr<const GaussianProcess> gpHandle() const { return gp_; }
 
  private:
+  // True, with `out` the bound's value, where the skip rule settles x (math.md#risk-skip).
+  bool skippable(const Eigen::Vector2d& x, RiskCostValue& out) const;
+  // f and ∇f from a posterior (gradient_covariance read only for the conservative form).
+  RiskCostValue fromPrediction(const GpPrediction& prediction,
+                               const Eigen::Matrix2d& gradient_covariance,
+                               bool with_gradient) const;
+
   std::shared_ptr<const GaussianProcess> gp_;
   RiskCostParameters parameters_;
   RiskMetric metric_;

@@ -47,6 +47,10 @@ struct OptimizerSettings {
   // "σ_risk").
   double risk_sigma = 0.1;  // σ_risk, dimensionless
   bool risk_at_interpolated_points = true;
+  // Evaluate all risk factors of a solve together, one multi-right-hand-side GP solve per
+  // Ceres evaluation (factors/risk_batch.h, docs/math.md#risk-batch). Off: each factor solves
+  // alone (the same values up to rounding; kept for the benchmark's comparison).
+  bool batch_risk_evaluations = true;
 
   // Car only: (ẏ cos θ − ẋ sin θ)/σ_nh at every free support state. 1e-2 rather than the
   // reference's 1e-3 by measurement on the reference problem (bench_batch_planner): the same

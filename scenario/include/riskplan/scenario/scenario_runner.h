@@ -38,6 +38,9 @@ struct ScenarioOverrides {
   // setupScenario throws std::invalid_argument for a null entry, or for a non-empty list with
   // the bitstar planner, which has no Ceres problem to add them to.
   std::vector<std::shared_ptr<const CostTerm>> user_terms;
+  // OptimizerSettings::batch_risk_evaluations of the iGPMP2 step (default on); off runs each
+  // risk factor alone, for the comparison in bench_igpmp2_planner and its test.
+  std::optional<bool> batch_risk_evaluations;
   // The scenario's world when the caller already built it (buildWorld(scenario), e.g. to
   // validate the start and goal): setupScenario then uses it instead of building it again.
   std::shared_ptr<const World> world;
