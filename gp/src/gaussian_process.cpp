@@ -287,14 +287,6 @@ void GaussianProcess::refactor() {
   chol_.transposeSolveInPlace(weights_);
 }
 
-// With k = k(x), J = J(x) (n×2, rows ∂κ(x_i, x)/∂x), v = L⁻¹k and u = L⁻ᵀv = K⁻¹k:
-//   μ = kᵀa, ∇μ = Jᵀa, σ² = s_f² − v·v, ∇σ² = −2 Jᵀu.
-// The gradient therefore costs one extra single-vector triangular solve (u), cheaper than
-// solving V = L⁻¹J (two). Cov[∂g/∂x] needs V anyway, and then ∇σ² = −2 Vᵀv comes free:
-//   Cov[∂g/∂x] = (s_f²/ℓ²) I − VᵀV.
-// Each right-hand side is solved as its own vector: Eigen's blocked multi-column solver is
-// several times slower for 2–3 columns. All scratch is local, so concurrent const calls are
-// safe.
 namespace {
 
 // σ² clipped at 0, σ from the floored variance, ∇σ = ∇σ²/(2σ); shared by the one-point and
@@ -312,6 +304,14 @@ void finishPrediction(double raw_variance, double variance_floor, bool with_grad
 
 }  // namespace
 
+// With k = k(x), J = J(x) (n×2, rows ∂κ(x_i, x)/∂x), v = L⁻¹k and u = L⁻ᵀv = K⁻¹k:
+//   μ = kᵀa, ∇μ = Jᵀa, σ² = s_f² − v·v, ∇σ² = −2 Jᵀu.
+// The gradient therefore costs one extra single-vector triangular solve (u), cheaper than
+// solving V = L⁻¹J (two). Cov[∂g/∂x] needs V anyway, and then ∇σ² = −2 Vᵀv comes free:
+//   Cov[∂g/∂x] = (s_f²/ℓ²) I − VᵀV.
+// Each right-hand side is solved as its own vector: Eigen's blocked multi-column solver is
+// several times slower for 2–3 columns. All scratch is local, so concurrent const calls are
+// safe.
 GpPrediction GaussianProcess::posterior(const Eigen::Vector2d& x, bool with_gradient,
                                         Eigen::Matrix2d* gradient_covariance) const {
   const GpHyperparameters& h = hyperparameters_;

@@ -41,8 +41,6 @@ class RiskBatch final : public ceres::EvaluationCallback {
   // nullptr otherwise (the caller then evaluates p itself).
   const RiskCostValue* lookup(int slot, const Eigen::Vector2d& p, bool with_gradient) const;
 
-  const RiskCost& riskCost() const { return *risk_cost_; }
-  std::size_t numPoints() const { return points_.size(); }
   // Batched evaluations run so far (PrepareForEvaluation calls that computed anything).
   int numBatches() const { return num_batches_; }
 
