@@ -326,7 +326,8 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
   if (s.has("risk")) {
     // α, α_plan and the check's span are the mission's, the same for every variant.
     readRiskSection(this, s.get("risk"), s.path("risk"), &v.risk,
-                    {"enabled", "metric", "beta", "gamma", "gradient", "sigma", "mode"});
+                    {"enabled", "metric", "beta", "gamma", "gradient", "sigma", "mode",
+                     "forecast_bias_window", "growth_forecast_floor"});
   }
   if (s.has("gp")) {
     // The belief's prior: cautious and optimistic mode need different signal variances.

@@ -21,6 +21,18 @@ constexpr double kReadingForecastRangeM = 0.5;
 // not the lag of a GP that has the slope in view.
 constexpr double kBiasMaxVarianceInNoiseUnits = 4.0;
 
+// exp(50) ≈ 5e21: far past any α, and finite.
+constexpr double kMaxGrowthExponent = 50.0;
+
+// The rise a climb of linear rise L = (∇μ·u)·D adds to the mean: L itself (first order, floor
+// 0) or, growing, m(exp(L/m) − 1) ≥ L with m = max(μ, floor), the bound of a log-concave field,
+// log g(x₀ + D u) ≤ log g(x₀) + D ∂_u log g (math.md#plan-check, growth forecast).
+double forecastRise(double linear_rise, double mean, double floor) {
+  if (floor <= 0.0 || linear_rise <= 0.0) return std::max(0.0, linear_rise);
+  const double m = std::max(mean, floor);
+  return m * std::expm1(std::min(linear_rise / m, kMaxGrowthExponent));
+}
+
 // max(0, mean of the last `window` innovations predicted next to data) (docs/math.md#plan-check,
 // forecast bias).
 double forecastBias(const GaussianProcess& gp, int window) {
@@ -85,6 +97,10 @@ PlanCheck::PlanCheck(std::shared_ptr<const World> world, RobotModel robot,
       checker_(*world_) {
   if (!std::isfinite(settings_.alpha)) throw std::invalid_argument("PlanCheckSettings.alpha must be finite");
   requirePositive(settings_.risk_spacing_m, "risk_spacing_m");
+  if (!(settings_.growth_forecast_floor >= 0.0 && settings_.growth_forecast_floor <= 1.0)) {
+    throw std::invalid_argument("PlanCheckSettings.growth_forecast_floor = " +
+                                formatNumber(settings_.growth_forecast_floor) + " must be in [0, 1]");
+  }
   if (!(settings_.collision_step_m >= 0.0) || !std::isfinite(settings_.collision_step_m)) {
     throw std::invalid_argument("PlanCheckSettings.collision_step_m must be finite and >= 0");
   }
@@ -206,15 +222,21 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
   const Eigen::Vector2d xs = from_reading ? readings.back() : x0;
   const GpPrediction at_reading = from_reading ? risk_->gp().predict(xs, true) : here;
   const double risk_reading = risk_->metric().value(at_reading.mean, at_reading.stddev) + bias;
+  const double growth_floor = settings_.growth_forecast_floor * settings_.alpha;
   auto test = [&](const Eigen::Vector2d& p, double t) -> bool {
     double r = risk_->risk(p);
     if (in_execution) r += bias;
     if (in_execution && settings_.extrapolate_slope) {
-      // r̂ = r_β(x₀) + max(0, ∇μ·u)(|p − x₀| + lag), u = (p − x₀)/|p − x₀| (math.md#plan-check).
+      // r̂ = r_β(x₀) + rise(max(0, ∇μ·u)(|p − x₀| + lag)), u = (p − x₀)/|p − x₀|, the rise
+      // linear or growing (forecastRise; math.md#plan-check).
       const double distance = (p - x0).norm();
       const double uphill = distance > 0.0 ? std::max(0.0, here.d_mean.dot(p - x0)) / distance : 0.0;
-      r = std::max(r, risk_here + uphill * (distance + settings_.forecast_lag_m));
-      if (from_reading) r = std::max(r, risk_reading + std::max(0.0, at_reading.d_mean.dot(p - xs)));
+      r = std::max(r, risk_here + forecastRise(uphill * (distance + settings_.forecast_lag_m),
+                                               here.mean, growth_floor));
+      if (from_reading) {
+        r = std::max(r, risk_reading + forecastRise(at_reading.d_mean.dot(p - xs), at_reading.mean,
+                                                    growth_floor));
+      }
     }
     if (r > verdict.max_risk) {
       verdict.max_risk = r;

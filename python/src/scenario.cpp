@@ -142,6 +142,9 @@ void bindScenario(py::module_& m) {
                     [](Scenario& s, double a) { s.risk.cost.alpha = a; })
       .def_property("forecast_bias_window", [](const Scenario& s) { return s.risk.forecast_bias_window; },
                     [](Scenario& s, int n) { s.risk.forecast_bias_window = n; }, "risk.forecast_bias_window")
+      .def_property("growth_forecast_floor", [](const Scenario& s) { return s.risk.growth_forecast_floor; },
+                    [](Scenario& s, double f) { s.risk.growth_forecast_floor = f; },
+                    "risk.growth_forecast_floor (fraction of alpha; 0 = the linear forecast)")
       .def_property("alpha_plan", [](const Scenario& s) { return s.risk.alpha_plan; },
                     [](Scenario& s, std::optional<double> a) { s.risk.alpha_plan = a; },
                     "risk.alpha_plan as written (None: derived, see effective_alpha_plan())")

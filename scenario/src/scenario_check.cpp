@@ -341,6 +341,8 @@ void Checker::checkRisk() const {
   positive(risk.cost.alpha, "risk.alpha");
   atLeast(risk.forecast_bias_window, 0, "risk.forecast_bias_window");
   atMost(risk.forecast_bias_window, kMaxForecastBiasWindow, "risk.forecast_bias_window");
+  finite(risk.growth_forecast_floor, "risk.growth_forecast_floor");
+  inRange(risk.growth_forecast_floor, 0.0, 1.0, false, "risk.growth_forecast_floor", "[0, 1]");
   if (risk.alpha_plan) {
     positive(*risk.alpha_plan, "risk.alpha_plan");
     require(*risk.alpha_plan <= risk.cost.alpha, "risk.alpha_plan",

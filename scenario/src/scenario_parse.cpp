@@ -347,7 +347,7 @@ void Parser::parseExpect(const Section& root) {
 const std::vector<std::string>& riskSectionKeys() {
   static const std::vector<std::string> keys{"enabled", "metric", "beta",  "alpha", "alpha_plan",
                                              "gamma",   "gradient", "sigma", "check", "mode",
-                                             "forecast_bias_window"};
+                                             "forecast_bias_window", "growth_forecast_floor"};
   return keys;
 }
 
@@ -372,6 +372,7 @@ void readRiskSection(YamlReader* reader, const YAML::Node& node, const std::stri
   double alpha_plan = 0.0;
   if (section_risk.read("alpha_plan", &alpha_plan)) risk.alpha_plan = alpha_plan;
   section_risk.read("forecast_bias_window", &risk.forecast_bias_window);
+  section_risk.read("growth_forecast_floor", &risk.growth_forecast_floor);
   if (section_risk.has("check")) {
     risk.check_whole_plan = reader->choice<bool>(section_risk.get("check"), section_risk.path("check"),
                                          {{"whole_plan", true}, {"execution", false}});

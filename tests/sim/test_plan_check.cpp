@@ -173,6 +173,63 @@ TEST(PlanCheck, WithTheForecastBiasMovesAlongASlopeStaySafeAndPossible) {
   EXPECT_GT(safe_passed_with, 0);
 }
 
+// Growth forecast: a car drives along +x straight at a plume of gain 100 and width 0.8 (a
+// source's tail, steeper and higher than the prior s_f² = 45 expects), its readings every 0.1 m
+// up to where it stands. Swept over where it stands (g = 0.01 … 8) and its speed (up to the car
+// scenarios' 1.5 m/s). The growth forecast only ever adds to the linear one; with a floor of
+// α/10 it refuses a part of the moves that brake above α on the truth and that the linear
+// forecast lets through (those that start from g ≳ α/10: from further down the rise is not in
+// the data yet, and the prior's r_β, under α, is trusted), the shipped floor never lets more
+// through than the linear forecast, and moves that stay well under α still pass.
+TEST(PlanCheck, TheGrowthForecastRefusesMoreMovesThatBrakeAboveAlphaOnASteepTail) {
+  PlumeApproach plume;
+  PlanCheckSettings linear;
+  linear.alpha = 10.0;
+  linear.risk_whole_plan = false;
+  linear.forecast_lag_m = 0.1;
+  linear.forecast_bias_window = 10;
+  PlanCheckSettings low_floor = linear;
+  low_floor.growth_forecast_floor = 0.1;
+  PlanCheckSettings shipped = linear;
+  shipped.growth_forecast_floor = Scenario{}.risk.growth_forecast_floor;
+  ASSERT_GT(shipped.growth_forecast_floor, 0.0);
+  int unsafe = 0, passed_linear = 0, passed_low = 0, passed_shipped = 0, safe_passed_low = 0,
+      safe_passed_shipped = 0;
+  for (double x0 = 0.6; x0 <= 2.2 + 1e-9; x0 += 0.05) {
+    plume.x0 = x0;
+    const std::shared_ptr<const RiskCost> risk = plume.belief();
+    const PlanCheck check_linear(openWorld(), car(), linear, risk);
+    const PlanCheck check_low(openWorld(), car(), low_floor, risk);
+    const PlanCheck check_shipped(openWorld(), car(), shipped, risk);
+    for (const double v : {0.5, 1.0, 1.5}) {
+      plume.v = v;
+      const std::vector<ReferenceSample> plan = plume.plan();
+      const double decision = 0.3;
+      const double stop_x = x0 + v * decision + check_linear.stoppingDistance(v);
+      const double worst = plume.truth(Eigen::Vector2d(stop_x, 5.0));
+      const bool by_linear = check_linear.check(plan, 0.0, decision).accepted;
+      const bool by_low = check_low.check(plan, 0.0, decision).accepted;
+      const bool by_shipped = check_shipped.check(plan, 0.0, decision).accepted;
+      EXPECT_TRUE(by_linear || (!by_low && !by_shipped)) << "x0 " << x0 << ", v " << v;
+      if (worst > linear.alpha) {
+        ++unsafe;
+        passed_linear += by_linear;
+        passed_low += by_low;
+        passed_shipped += by_shipped;
+      } else if (worst < 0.5 * linear.alpha) {
+        safe_passed_low += by_low;
+        safe_passed_shipped += by_shipped;
+      }
+    }
+  }
+  EXPECT_GT(unsafe, 0);
+  EXPECT_GT(passed_linear, 0);  // the gap
+  EXPECT_LT(passed_low, passed_linear);
+  EXPECT_LE(passed_shipped, passed_linear);
+  EXPECT_GT(safe_passed_low, 0);
+  EXPECT_GT(safe_passed_shipped, 0);
+}
+
 // point_small episode 34 (cvar) rode the α contour above α on the truth without the forecast
 // bias (g = 30.8 at t = 16.5 s, replayed at its introduction; episodes 40 and 55 did the same
 // later); with it the robot stays under α. Cut at 20 s of mission time to keep the suite short;

@@ -21,7 +21,8 @@
 //      On the execution span the belief is also extrapolated to first order from the robot:
 //      r(p) = max(r_β(p), r_β(x₀) + max(0, ∇μ(x₀)·(p − x₀))). Ahead of a rising slope the
 //      zero-mean posterior decays back to the prior while the truth keeps rising; the slope the
-//      robot has already measured is the better forecast for the next few decimetres.
+//      robot has already measured is the better forecast for the next few decimetres. With
+//      growth_forecast_floor > 0 the rise grows exponentially with the measured log-slope.
 // Every test is on the dense time-stamped reference the robot would track, not on the
 // planner's internal representation.
 
@@ -59,6 +60,11 @@ struct PlanCheckSettings {
   // on the execution span. A GP whose prior understates the field lags a steep rise by about
   // that much, exactly where the next move goes. 0 = off.
   int forecast_bias_window = 0;
+  // Growth forecast: the forecast's rise uphill is m(exp(L/m) − 1), m = max(μ, floor·α), instead
+  // of the linear L = (∇μ·u)·D: a source's tail rises faster than linearly, and for a
+  // log-concave field (a Gaussian plume) the exponential of the current log-slope bounds it
+  // (docs/math.md#plan-check). Equal to first order; 0 = off (the linear forecast).
+  double growth_forecast_floor = 0.0;
 };
 
 enum class PlanTest { kNone, kMalformed, kCollision, kKinematics, kRiskExecution, kRiskRemaining };

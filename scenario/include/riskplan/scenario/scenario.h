@@ -101,6 +101,9 @@ struct ScenarioRisk {
   // PlanCheckSettings::forecast_bias_window: readings whose mean innovation is added to r_β on
   // the next move (0 = off). 10: one metre of readings at the shipped 0.1 m spacing.
   int forecast_bias_window = 10;
+  // PlanCheckSettings::growth_forecast_floor: the forecast's rise uphill grows exponentially
+  // with the log-slope ∂_u μ / max(μ, floor·α) (0 = the linear forecast).
+  double growth_forecast_floor = 0.25;
   // `mode: optimistic | cautious`. Optimistic (the paper's): unexplored space carries the prior's
   // risk, under α, and is trusted. Cautious: the prior's risk is above α, and the robot only plans
   // inside the certified set {r_β ≤ α − δ} (docs/math.md#cautious-mode).
