@@ -526,6 +526,23 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       return;
     }
     if (retreated_m >= sup.max_retreat_m || retreat_from == 0) {
+      // The retreat is exhausted but the belief still has a route to the goal (a loop the
+      // local repairs do not find): the route, optimised, if its plan passes the check.
+      if (sup.explore_belief) {
+        const BeliefRoute route =
+            beliefRoute(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
+                        robot.boundingRadius(), position(s), settings.goal, sup);
+        if (route.kind == BeliefRoute::Kind::kToGoal) {
+          PlanUpdate routed = planner.followRoute(s, route.waypoints, true, 0.0, acceptor(s));
+          r.update.planning_time_s += routed.planning_time_s;
+          r.update.solver_iterations += routed.solver_iterations;
+          if (routed.plan_usable && !routed.plan.empty()) {
+            r.update.note += "; the belief's route to the goal";
+            follow(r, s, std::move(routed.plan), StepStatus::kRepaired);
+            return;
+          }
+        }
+      }
       r.status = StepStatus::kInfeasible;
       result.metrics.verdict_reason =
           "no plan under alpha passes the plan check from anywhere the robot retreated to";

@@ -249,6 +249,27 @@ TEST(Supervisor, TheForecastBiasKeepsAContourRidingEpisodeUnderAlpha) {
   EXPECT_GT(without.metrics.max_true_hazard, s.risk.cost.alpha);  // the gap the bias closes
 }
 
+// office_point episode 3 (cvar): the direct corridor crosses the source, the robot brakes in
+// front of it and retreats to its start, and no local repair finds the loop by the north
+// corridor. The belief still has a route to the goal under α, so the supervisor follows it
+// instead of ending the mission: the robot takes the loop and reaches the goal, under α on the
+// truth (it used to end with the infeasible verdict after 8 m). Skipped under the sanitizers
+// (a 40 s mission).
+TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLoop) {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 40 s mission";
+  const CampaignConfig config =
+      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/office_point.yaml");
+  const Scenario s = variantScenario(config, episodeScenario(config, 3), 0);
+  const EpisodeResult result = runScenario(s);
+  EXPECT_EQ(result.metrics.verdict, "goal") << result.metrics.verdict_reason;
+  EXPECT_TRUE(result.metrics.collision_free);
+  EXPECT_LE(result.metrics.max_true_hazard, s.risk.cost.alpha);
+  // The loop, not the corridor through the source: the path passed north of the rooms.
+  double max_y = 0.0;
+  for (const RobotState& state : result.executed) max_y = std::max(max_y, state.q[1]);
+  EXPECT_GT(max_y, 8.4);
+}
+
 TEST(Supervisor, ASlowedPlanKeepsItsPathAndShrinksTheNextMoveUntilItPasses) {
   const PlumeApproach approach;
   const std::vector<ReferenceSample> plan = approach.plan();

@@ -26,9 +26,10 @@ namespace riskplan {
 // it brakes to rest along the plan it was following and holds, sensing and asking for
 // repairs, for hold_decisions decisions; then it retreats along the executed path (which the
 // robot's own samples certify) in steps of retreat_step_m, asking for a repair after each,
-// up to max_retreat_m; and it ends the mission with the infeasible verdict when the belief
-// admits no path to the goal under α (a grid search on {r_β ≤ α} ∩ free space) or the
-// retreat is exhausted.
+// up to max_retreat_m; when the retreat is exhausted it follows the belief's own route to the
+// goal (a grid search on {r_β ≤ α} ∩ free space, optimised by the planner) if that plan passes
+// the check; and it ends the mission with the infeasible verdict when the belief admits no
+// path to the goal under α or the retreat is exhausted and no route's plan passes.
 struct SupervisorSettings {
   double decision_period_s = 0.3;  // time between decisions while stopped or retreating
   int hold_decisions = 2;
