@@ -405,13 +405,28 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     retreated_m = 0.0;
   };
 
+  // The route optimised by the planner from s at speed_mps (≤ 0: nominal); followed with
+  // `status` when its plan is usable and passes the check. false: nothing to follow.
+  auto followBeliefRoute = [&](StepRecord& r, const RobotState& s, const BeliefRoute& route,
+                               double speed_mps, StepStatus status) -> bool {
+    const bool to_goal = route.kind == BeliefRoute::Kind::kToGoal;
+    PlanUpdate routed = planner.followRoute(s, route.waypoints, to_goal, speed_mps, acceptor(s));
+    r.update.planning_time_s += routed.planning_time_s;
+    r.update.solver_iterations += routed.solver_iterations;
+    r.update.note += "; " + routed.note;
+    if (!routed.plan_usable || routed.plan.empty()) return false;
+    follow(r, s, std::move(routed.plan), status);
+    return true;
+  };
+
   // At rest (or retreating) and nothing passes: the belief's own route to the goal, or a
   // short move toward the edge of its safe set; the mission ends when neither exists.
-  // false: decided (the mission ended or the robot explores); true: hold or retreat.
-  auto exploreOrEnd = [&](StepRecord& r, const RobotState& s) -> bool {
-    const BeliefRoute route =
-        beliefRoute(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
-                    robot.boundingRadius(), position(s), settings.goal, sup);
+  // false: decided (the mission ended or the robot explores); true: hold or retreat. The
+  // route searched is left in *searched for the retreat's end.
+  auto exploreOrEnd = [&](StepRecord& r, const RobotState& s, BeliefRoute* searched) -> bool {
+    BeliefRoute& route = *searched;
+    route = beliefRoute(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
+                        robot.boundingRadius(), position(s), settings.goal, sup);
     if (route.kind == BeliefRoute::Kind::kNoProgress) {
       r.status = StepStatus::kInfeasible;
       result.metrics.verdict_reason = route.reason;
@@ -435,16 +450,9 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     // No path under α by the belief: a slow move toward its safe set's frontier. (With a path,
     // the robot holds and retreats for the planner's repairs: following the grid route at
     // speed rode the α contour in the measured campaigns.)
-    if (route.kind == BeliefRoute::Kind::kExplore) {
-      PlanUpdate routed =
-          planner.followRoute(s, route.waypoints, false, sup.explore_speed_mps, acceptor(s));
-      r.update.planning_time_s += routed.planning_time_s;
-      r.update.solver_iterations += routed.solver_iterations;
-      r.update.note += "; " + routed.note;
-      if (routed.plan_usable && !routed.plan.empty()) {
-        follow(r, s, std::move(routed.plan), StepStatus::kExploring);
-        return false;
-      }
+    if (route.kind == BeliefRoute::Kind::kExplore &&
+        followBeliefRoute(r, s, route, sup.explore_speed_mps, StepStatus::kExploring)) {
+      return false;
     }
     return true;
   };
@@ -517,7 +525,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       return;
     }
     if (moving_on || previous == StepStatus::kStopped) retreat_from = result.executed.size() - 1;
-    if (sup.explore_belief && !exploreOrEnd(r, s)) return;
+    BeliefRoute route;  // kUnknown unless exploreOrEnd searched
+    if (sup.explore_belief && !exploreOrEnd(r, s, &route)) return;
     if (hold_count < sup.hold_decisions &&
         (previous != StepStatus::kRetreating)) {
       ++hold_count;
@@ -528,20 +537,9 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     if (retreated_m >= sup.max_retreat_m || retreat_from == 0) {
       // The retreat is exhausted but the belief still has a route to the goal (a loop the
       // local repairs do not find): the route, optimised, if its plan passes the check.
-      if (sup.explore_belief) {
-        const BeliefRoute route =
-            beliefRoute(world, check.risk() ? *check.risk() : risk_for_metrics, alpha,
-                        robot.boundingRadius(), position(s), settings.goal, sup);
-        if (route.kind == BeliefRoute::Kind::kToGoal) {
-          PlanUpdate routed = planner.followRoute(s, route.waypoints, true, 0.0, acceptor(s));
-          r.update.planning_time_s += routed.planning_time_s;
-          r.update.solver_iterations += routed.solver_iterations;
-          if (routed.plan_usable && !routed.plan.empty()) {
-            r.update.note += "; the belief's route to the goal";
-            follow(r, s, std::move(routed.plan), StepStatus::kRepaired);
-            return;
-          }
-        }
+      if (route.kind == BeliefRoute::Kind::kToGoal &&
+          followBeliefRoute(r, s, route, 0.0, StepStatus::kRepaired)) {
+        return;
       }
       r.status = StepStatus::kInfeasible;
       result.metrics.verdict_reason =
