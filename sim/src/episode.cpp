@@ -303,6 +303,11 @@ std::vector<ReferenceSample> retreatReference(const std::vector<RobotState>& exe
     last = p;
     *reached_index = i;
   }
+  // The walk reached the path's first state: what is left of it lies within the 2 cm
+  // resampling step of the last sample, so nothing remains to retreat over. Without this, a
+  // robot back at its start kept "retreating" on the spot (a zero-length reference) until the
+  // stall rule ended the mission.
+  if (i == 0) *reached_index = 0;
   out.back().q_dot.setZero();
   if (out.size() >= 2 && now.q.size() == 3) {
     for (std::size_t k = 0; k + 1 < out.size(); ++k) {

@@ -270,6 +270,34 @@ TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLo
   EXPECT_GT(max_y, 8.4);
 }
 
+// office_car episode 0 (cvar): refused plans stop the car 2 m from its start and it retreats
+// all the way back. At the start nothing is left of the executed path to back over, and the
+// retreat used to hand the car a zero-length reference at every decision — "retreating" on the
+// spot for 27 decisions (8.6 s) until the stall rule fired. Now the retreat ends there and the
+// supervisor goes on (the belief's route). Cut at 12 s, which the old loop spent standing;
+// skipped under the sanitizers (repairs of 0.2-0.5 s each decision).
+TEST(Supervisor, ARetreatThatReachesTheStartEndsInsteadOfStandingStill) {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 12 s car mission";
+  const CampaignConfig config =
+      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/office_car.yaml");
+  Scenario s = variantScenario(config, episodeScenario(config, 0), 0);
+  s.mission_time_limit_s = 12.0;
+  const EpisodeResult result = runScenario(s);
+  int retreating = 0;
+  int standing = 0;
+  for (std::size_t k = 1; k < result.steps.size(); ++k) {
+    if (result.steps[k].status != StepStatus::kRetreating) continue;
+    ++retreating;
+    const double moved = (result.steps[k].state.q.head<2>() -
+                          result.steps[k - 1].state.q.head<2>()).norm();
+    standing += result.steps[k - 1].status == StepStatus::kRetreating && moved < 1e-3;
+  }
+  EXPECT_GT(retreating, 0);  // the case still retreats
+  EXPECT_LE(standing, 1) << "of " << retreating << " retreating decisions";
+  EXPECT_TRUE(result.metrics.collision_free);
+  EXPECT_LE(result.metrics.max_true_hazard, s.risk.cost.alpha);
+}
+
 TEST(Supervisor, ASlowedPlanKeepsItsPathAndShrinksTheNextMoveUntilItPasses) {
   const PlumeApproach approach;
   const std::vector<ReferenceSample> plan = approach.plan();
