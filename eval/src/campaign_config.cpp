@@ -368,6 +368,16 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
              "does not apply to the oracle: it plans with the expectation of the true field");
       }
     }
+    // variantScenario makes the oracle optimistic whatever is written, and its plan check
+    // makes no slope forecast on the truth: say so instead of ignoring the key.
+    if (written(childPath(risk_path, "mode"))) {
+      fail(childPath(risk_path, "mode"),
+           "does not apply to the oracle: it plans once on the true field and is never cautious");
+    }
+    if (written(childPath(risk_path, "growth_forecast_floor"))) {
+      fail(childPath(risk_path, "growth_forecast_floor"),
+           "does not apply to the oracle: its plan check makes no slope forecast on the truth");
+    }
   }
   // β′ follows a new β unless someone wrote it, as in a scenario file.
   if (written(childPath(risk_path, "beta")) && !written(childPath(bitstar_path, "trigger_beta")) &&
