@@ -21,6 +21,8 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "riskplan/scenario/text_input.h"
 #include "riskplan/scenario/scenario_sections.h"
@@ -362,21 +364,20 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
   }
   const std::string risk_path = s.path("risk");
   if (v.kind == VariantKind::kOracle) {
-    for (const char* key : {"enabled", "metric", "beta", "gradient"}) {
+    // variantScenario sets the oracle's metric and makes it optimistic whatever is written,
+    // and its plan check makes no slope forecast on the truth: refuse these, do not ignore them.
+    constexpr const char* kExpectation = "it plans with the expectation of the true field";
+    const std::pair<const char*, const char*> refused[] = {
+        {"enabled", kExpectation},
+        {"metric", kExpectation},
+        {"beta", kExpectation},
+        {"gradient", kExpectation},
+        {"mode", "it plans once on the true field and is never cautious"},
+        {"growth_forecast_floor", "its plan check makes no slope forecast on the truth"}};
+    for (const auto& [key, why] : refused) {
       if (written(childPath(risk_path, key))) {
-        fail(childPath(risk_path, key),
-             "does not apply to the oracle: it plans with the expectation of the true field");
+        fail(childPath(risk_path, key), std::string("does not apply to the oracle: ") + why);
       }
-    }
-    // variantScenario makes the oracle optimistic whatever is written, and its plan check
-    // makes no slope forecast on the truth: say so instead of ignoring the key.
-    if (written(childPath(risk_path, "mode"))) {
-      fail(childPath(risk_path, "mode"),
-           "does not apply to the oracle: it plans once on the true field and is never cautious");
-    }
-    if (written(childPath(risk_path, "growth_forecast_floor"))) {
-      fail(childPath(risk_path, "growth_forecast_floor"),
-           "does not apply to the oracle: its plan check makes no slope forecast on the truth");
     }
   }
   // β′ follows a new β unless someone wrote it, as in a scenario file.
