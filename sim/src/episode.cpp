@@ -522,7 +522,9 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     }
     r.update.note = r.rejection.empty() ? repaired.note : r.rejection + "; " + repaired.note;
     const bool at_rest = s.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps;
-    if (moving_on && !at_rest) {
+    // Still braking from an earlier stop: brake on at a_brake. A hold here would ask the robot
+    // to stop at once, faster than robot.max_deceleration allows (the tracker would follow it).
+    if ((moving_on || previous == StepStatus::kStopped) && !at_rest) {
       r.status = StepStatus::kStopped;
       executing = brakingReference(executing.empty() ? r.update.plan : executing, s,
                                    check.settings().brake_deceleration_mps2);

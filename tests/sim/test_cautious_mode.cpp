@@ -111,23 +111,22 @@ TEST(CautiousMode, PriorDrawnHazardsStayUnderAlphaAtTheRiskLevel) {
   EXPECT_GE(cautious.goals, static_cast<int>(0.9 * episodes));
 }
 
-// car_small episode 2, as the paper's optimistic mode runs it (its shipped prior, s_f² = 45,
-// prior risk 9.39 just under α = 10, and no forecast bias in the plan check: with it this
-// episode stays under α, g = 8.6), drives up a source's flank to g = 10.5 > α. In cautious
-// mode with a prior that makes unexplored space unsafe (s_f² = 400) the car stops where it
-// can no longer certify progress and ends with the verdict, under α and collision-free.
+// car_small episode 5, as the shipped optimistic mode runs it (its prior, s_f² = 45, puts the
+// prior risk 9.39 just under α = 10, so unexplored space counts as safe), meets a source's flank
+// faster than it can brake and stops at g = 14.8 > α. In cautious mode with a prior that makes
+// unexplored space unsafe (s_f² = 400) the car stops where it can no longer certify progress
+// and ends with the verdict, under α and collision-free. (Episode 2, without the forecast
+// bias, served until stops braked at robot.max_deceleration to the end: it now stays under α.)
 TEST(CautiousMode, OptimisticExceedsAlphaWhereCautiousStaysUnder) {
   const CampaignConfig config = shippedCampaign("car_small");
   Scenario optimistic =
-      variantScenario(config, episodeScenario(config, 2), variantIndex(config, "cvar"));
-  optimistic.risk.forecast_bias_window = 0;
+      variantScenario(config, episodeScenario(config, 5), variantIndex(config, "cvar"));
   ASSERT_FALSE(optimistic.risk.cautious);
   const EpisodeResult o = runScenario(optimistic);
   EXPECT_GT(o.metrics.max_true_hazard, optimistic.risk.cost.alpha);
 
   Scenario cautious = optimistic;
   cautious.risk.cautious = true;
-  cautious.risk.forecast_bias_window = Scenario{}.risk.forecast_bias_window;  // as shipped
   cautious.gp.hyperparameters.signal_variance = 400.0;
   checkScenarioValues(cautious);
   const EpisodeResult c = runScenario(cautious);

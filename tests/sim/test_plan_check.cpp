@@ -259,7 +259,11 @@ TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLo
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 40 s mission";
   const CampaignConfig config =
       loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/office_point.yaml");
-  const Scenario s = variantScenario(config, episodeScenario(config, 3), 0);
+  Scenario s = variantScenario(config, episodeScenario(config, 3), 0);
+  // Four times the duration instead of the default three: since a stop brakes at
+  // robot.max_deceleration to rest, the braking before the retreat takes 1.3 s instead of one
+  // decision, and the default limit ended the loop 0.6 m short of the goal.
+  s.mission_time_limit_s = 4.0 * s.duration_s;
   const EpisodeResult result = runScenario(s);
   EXPECT_EQ(result.metrics.verdict, "goal") << result.metrics.verdict_reason;
   EXPECT_TRUE(result.metrics.collision_free);
@@ -268,6 +272,47 @@ TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLo
   double max_y = 0.0;
   for (const RobotState& state : result.executed) max_y = std::max(max_y, state.q[1]);
   EXPECT_GT(max_y, 8.4);
+}
+
+// office_car episode 1 (cvar): a refused plan stops the car at 1.4 m/s 2.2 s into the mission,
+// and the braking takes longer than one decision period. The supervisor used to decide "hold"
+// at the next decision with the car still at 1.2 m/s: a reference at rest, which the tracker
+// followed by stopping at once, far harder than robot.max_deceleration — a stop the robot
+// cannot make, and one that ended short of where the real brake would have taken it. Now it
+// brakes on; the speed falls no faster than a_brake and every hold or retreat starts at rest.
+TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 6 s car mission";
+  const CampaignConfig config =
+      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/office_car.yaml");
+  Scenario s = variantScenario(config, episodeScenario(config, 1), 0);
+  s.mission_time_limit_s = 6.0;
+  const EpisodeResult result = runScenario(s);
+  const double a_brake = s.robot.max_deceleration_mps2;
+  int braking_on = 0;  // decisions that continue a stop begun earlier
+  for (std::size_t k = 1; k < result.steps.size(); ++k) {
+    const StepRecord& step = result.steps[k];
+    const double speed = step.state.q_dot.head<2>().norm();
+    if (step.status == StepStatus::kHolding || step.status == StepStatus::kRetreating) {
+      EXPECT_LE(speed, EpisodeSettings{}.goal_speed_tolerance_mps)
+          << toString(step.status) << " at t = " << step.state.t << " s while moving";
+    }
+    braking_on += step.status == StepStatus::kStopped &&
+                  result.steps[k - 1].status == StepStatus::kStopped;
+  }
+  EXPECT_GT(braking_on, 0);  // the case: a stop longer than one decision period
+  // The executed speed between consecutive states while the robot stops or holds.
+  std::size_t next = 0;
+  for (std::size_t i = 1; i < result.executed.size(); ++i) {
+    const RobotState& a = result.executed[i - 1];
+    const RobotState& b = result.executed[i];
+    while (next + 1 < result.steps.size() && result.steps[next + 1].state.t < b.t - 1e-9) ++next;
+    const StepStatus status = result.steps[next].status;
+    if (status != StepStatus::kStopped && status != StepStatus::kHolding) continue;
+    const double drop = a.q_dot.head<2>().norm() - b.q_dot.head<2>().norm();
+    // 1.25: the tracker's feedback on its lag adds a little at the start of a brake.
+    EXPECT_LE(drop, 1.25 * a_brake * (b.t - a.t) + 1e-6) << "at t = " << b.t << " s";
+  }
+  EXPECT_TRUE(result.metrics.collision_free);
 }
 
 // office_car episode 0 (cvar): refused plans stop the car 2 m from its start and it retreats
