@@ -329,7 +329,7 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
     // α, α_plan and the check's span are the mission's, the same for every variant.
     readRiskSection(this, s.get("risk"), s.path("risk"), &v.risk,
                     {"enabled", "metric", "beta", "gamma", "gradient", "sigma", "mode",
-                     "forecast_bias_window", "growth_forecast_floor"});
+                     "forecast_bias_window", "growth_forecast_floor", "stop_evidence"});
   }
   if (s.has("gp")) {
     // The belief's prior: cautious and optimistic mode need different signal variances.
@@ -373,7 +373,8 @@ CampaignVariant Reader::parseVariant(const YAML::Node& node, const std::string& 
         {"beta", kExpectation},
         {"gradient", kExpectation},
         {"mode", "it plans once on the true field and is never cautious"},
-        {"growth_forecast_floor", "its plan check makes no slope forecast on the truth"}};
+        {"growth_forecast_floor", "its plan check makes no slope forecast on the truth"},
+        {"stop_evidence", "it knows the truth everywhere, so no stopping point lacks evidence"}};
     for (const auto& [key, why] : refused) {
       if (written(childPath(risk_path, key))) {
         fail(childPath(risk_path, key), std::string("does not apply to the oracle: ") + why);

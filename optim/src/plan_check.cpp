@@ -101,6 +101,10 @@ PlanCheck::PlanCheck(std::shared_ptr<const World> world, RobotModel robot,
     throw std::invalid_argument("PlanCheckSettings.growth_forecast_floor = " +
                                 formatNumber(settings_.growth_forecast_floor) + " must be in [0, 1]");
   }
+  if (!(settings_.stop_evidence >= 0.0 && settings_.stop_evidence <= 1.0)) {
+    throw std::invalid_argument("PlanCheckSettings.stop_evidence = " +
+                                formatNumber(settings_.stop_evidence) + " must be in [0, 1]");
+  }
   if (!(settings_.collision_step_m >= 0.0) || !std::isfinite(settings_.collision_step_m)) {
     throw std::invalid_argument("PlanCheckSettings.collision_step_m must be finite and >= 0");
   }
@@ -253,6 +257,20 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
     }
     return true;
   };
+  // The stopping point's evidence: σ(p) ≤ stop_evidence·s_f (the prior alone vouches for
+  // nothing the robot could not stop short of).
+  const double evidence_sd =
+      settings_.stop_evidence * std::sqrt(risk_->gp().hyperparameters().signal_variance);
+  auto stopsOnEvidence = [&](const Eigen::Vector2d& p, double t) -> bool {
+    if (!(settings_.stop_evidence > 0.0)) return true;
+    const double sd = risk_->gp().predict(p, false).stddev;
+    if (sd <= evidence_sd) return true;
+    fail(PlanTest::kRiskExecution,
+         "the next move stops at " + formatPoint(p) + " (t = " + formatNumber(t) +
+             " s) where the belief has no evidence: sigma " + formatNumber(sd) + " > " +
+             formatNumber(settings_.stop_evidence) + " s_f");
+    return false;
+  };
   // Walk the plan in steps of at most risk_spacing_m; the execution span ends once the
   // distance travelled after t_decision exceeds the stopping distance (plus one step, so the
   // walk's discretisation never shortens it).
@@ -270,12 +288,15 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
         if (past_decision_m > stop_distance + settings_.risk_spacing_m) {
           in_execution = false;
           verdict.execution_end_s = t;
+          if (!stopsOnEvidence(a + s * (b - a), t)) return verdict;
         }
       }
       if (!test(a + s * (b - a), t)) return verdict;
     }
     if (!settings_.risk_whole_plan && !in_execution) break;
   }
+  // A plan that ends inside its execution span stops at its end.
+  if (in_execution && !stopsOnEvidence(position(plan.back()), plan.back().t)) return verdict;
   verdict.accepted = true;
   return verdict;
 }

@@ -145,6 +145,9 @@ void bindScenario(py::module_& m) {
       .def_property("growth_forecast_floor", [](const Scenario& s) { return s.risk.growth_forecast_floor; },
                     [](Scenario& s, double f) { s.risk.growth_forecast_floor = f; },
                     "risk.growth_forecast_floor (fraction of alpha; 0 = the linear forecast)")
+      .def_property("stop_evidence", [](const Scenario& s) { return s.risk.stop_evidence; },
+                    [](Scenario& s, double k) { s.risk.stop_evidence = k; },
+                    "risk.stop_evidence (fraction of s_f the stopping point's sigma may reach; 0 = off)")
       .def_property("alpha_plan", [](const Scenario& s) { return s.risk.alpha_plan; },
                     [](Scenario& s, std::optional<double> a) { s.risk.alpha_plan = a; },
                     "risk.alpha_plan as written (None: derived, see effective_alpha_plan())")

@@ -343,6 +343,8 @@ void Checker::checkRisk() const {
   atMost(risk.forecast_bias_window, kMaxForecastBiasWindow, "risk.forecast_bias_window");
   finite(risk.growth_forecast_floor, "risk.growth_forecast_floor");
   inRange(risk.growth_forecast_floor, 0.0, 1.0, false, "risk.growth_forecast_floor", "[0, 1]");
+  finite(risk.stop_evidence, "risk.stop_evidence");
+  inRange(risk.stop_evidence, 0.0, 1.0, false, "risk.stop_evidence", "[0, 1]");
   if (risk.alpha_plan) {
     positive(*risk.alpha_plan, "risk.alpha_plan");
     require(*risk.alpha_plan <= risk.cost.alpha, "risk.alpha_plan",

@@ -347,7 +347,8 @@ void Parser::parseExpect(const Section& root) {
 const std::vector<std::string>& riskSectionKeys() {
   static const std::vector<std::string> keys{"enabled", "metric", "beta",  "alpha", "alpha_plan",
                                              "gamma",   "gradient", "sigma", "check", "mode",
-                                             "forecast_bias_window", "growth_forecast_floor"};
+                                             "forecast_bias_window", "growth_forecast_floor",
+                                             "stop_evidence"};
   return keys;
 }
 
@@ -373,6 +374,7 @@ void readRiskSection(YamlReader* reader, const YAML::Node& node, const std::stri
   if (section_risk.read("alpha_plan", &alpha_plan)) risk.alpha_plan = alpha_plan;
   section_risk.read("forecast_bias_window", &risk.forecast_bias_window);
   section_risk.read("growth_forecast_floor", &risk.growth_forecast_floor);
+  section_risk.read("stop_evidence", &risk.stop_evidence);
   if (section_risk.has("check")) {
     risk.check_whole_plan = reader->choice<bool>(section_risk.get("check"), section_risk.path("check"),
                                          {{"whole_plan", true}, {"execution", false}});

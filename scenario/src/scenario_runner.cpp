@@ -181,6 +181,7 @@ PlanCheckSettings planCheckSettings(const Scenario& s) {
   c.forecast_lag_m = s.sensor.spacing;  // 0: the reading is taken where the robot plans
   c.forecast_bias_window = s.risk.forecast_bias_window;
   c.growth_forecast_floor = s.risk.growth_forecast_floor;
+  c.stop_evidence = s.risk.stop_evidence;
   return c;
 }
 

@@ -127,6 +127,7 @@ std::string scenarioYaml(const Scenario& s, const std::string& header) {
   out << "  check: " << (r.check_whole_plan ? "whole_plan" : "execution") << "\n";
   out << "  forecast_bias_window: " << r.forecast_bias_window << "\n";
   out << "  growth_forecast_floor: " << number(r.growth_forecast_floor) << "\n";
+  out << "  stop_evidence: " << number(r.stop_evidence) << "\n";
   out << "  mode: " << (r.cautious ? "cautious" : "optimistic") << "\n";
   const Igpmp2Settings& g = s.planner.igpmp2;
   const BitStarSettings& b = s.planner.bitstar;

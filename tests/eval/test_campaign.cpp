@@ -717,6 +717,9 @@ TEST_F(CampaignFiles, MalformedFilesGiveFileLineAndKey) {
   expectError(write("i3.yaml", edit("    planner: {type: oracle}",
                                     "    planner: {type: oracle}\n    risk: {growth_forecast_floor: 0.5}")),
               26, "variants[2].risk.growth_forecast_floor", "no slope forecast");
+  expectError(write("i4.yaml", edit("    planner: {type: oracle}",
+                                    "    planner: {type: oracle}\n    risk: {stop_evidence: 0.5}")),
+              26, "variants[2].risk.stop_evidence", "knows the truth everywhere");
   expectError(write("j.yaml", edit("  near_line: 1.0", "  near_line: '1.0'")), 15,
               "hazard.near_line", "expected a number");
   // Document level: a second document, and text that yaml-cpp 0.7's YAML::LoadAll read as

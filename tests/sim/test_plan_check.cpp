@@ -173,6 +173,46 @@ TEST(PlanCheck, WithTheForecastBiasMovesAlongASlopeStaySafeAndPossible) {
   EXPECT_GT(safe_passed_with, 0);
 }
 
+// Stop on evidence: a car has read g = 0 every 0.1 m along y = 5 up to x₀ = 3 and drives on
+// along +x into unread space, where the prior alone (r_β = 9.39 < α = 10) vouches for the field.
+// Without the test every speed passes; with stop_evidence = 0.5 a move whose stopping point
+// lies beyond the readings' reach is refused ("no evidence") while a slow one, which can halt
+// inside it, passes, and so does a fast move back over the read line.
+TEST(PlanCheck, StopOnEvidenceRefusesAStoppingPointTheReadingsDoNotReach) {
+  PlumeApproach read;
+  read.gain = 0.0;
+  read.x0 = 3.0;
+  PlanCheckSettings settings;
+  settings.alpha = 10.0;
+  settings.risk_whole_plan = false;
+  PlanCheckSettings with_evidence = settings;
+  with_evidence.stop_evidence = 0.5;
+  const std::shared_ptr<const RiskCost> risk = read.belief();
+  const PlanCheck without(openWorld(), car(), settings, risk);
+  const PlanCheck with(openWorld(), car(), with_evidence, risk);
+  const double decision = 0.3;
+  for (const double v : {0.4, 1.5}) {
+    read.v = v;
+    EXPECT_TRUE(without.check(read.plan(), 0.0, decision).accepted) << "v " << v;
+  }
+  read.v = 0.4;  // stops 0.2 m past the last reading
+  const PlanVerdict slow = with.check(read.plan(), 0.0, decision);
+  EXPECT_TRUE(slow.accepted) << slow.reason;
+  read.v = 1.5;  // stops 1.6 m past it
+  const PlanVerdict fast = with.check(read.plan(), 0.0, decision);
+  EXPECT_FALSE(fast.accepted);
+  EXPECT_EQ(fast.failed, PlanTest::kRiskExecution);
+  EXPECT_NE(fast.reason.find("no evidence"), std::string::npos) << fast.reason;
+  // Back over the read line at the same speed (heading π): its stopping point is read.
+  std::vector<ReferenceSample> back;
+  for (int i = 0; i <= 20; ++i) {  // 1.5 m back, ending on the first reading
+    const double t = 0.05 * i;
+    back.push_back({t, Eigen::Vector3d(read.x0 - 1.5 * t, 5.0, M_PI), Eigen::Vector3d(-1.5, 0.0, 0.0)});
+  }
+  const PlanVerdict over_read = with.check(back, 0.0, decision);
+  EXPECT_TRUE(over_read.accepted) << over_read.reason;
+}
+
 // Growth forecast: a car drives along +x straight at a plume of gain 100 and width 0.8 (a
 // source's tail, steeper and higher than the prior s_f² = 45 expects), its readings every 0.1 m
 // up to where it stands. Swept over where it stands (g = 0.01 … 8) and its speed (up to the car

@@ -23,6 +23,8 @@
 //      zero-mean posterior decays back to the prior while the truth keeps rising; the slope the
 //      robot has already measured is the better forecast for the next few decimetres. With
 //      growth_forecast_floor > 0 the rise grows exponentially with the measured log-slope.
+//      With stop_evidence > 0 the span's end, where the robot would halt, also needs posterior
+//      σ ≤ stop_evidence·s_f: readings, not the prior alone, must vouch for it.
 // Every test is on the dense time-stamped reference the robot would track, not on the
 // planner's internal representation.
 
@@ -65,6 +67,10 @@ struct PlanCheckSettings {
   // log-concave field (a Gaussian plume) the exponential of the current log-slope bounds it
   // (docs/math.md#plan-check). Equal to first order; 0 = off (the linear forecast).
   double growth_forecast_floor = 0.0;
+  // Stop on evidence: where the execution span ends (the robot's stopping point) the posterior
+  // σ must be ≤ stop_evidence·s_f, so the robot can always halt where its readings, not the
+  // prior alone, vouch for r_β ≤ α (docs/math.md#plan-check). 0 = off.
+  double stop_evidence = 0.0;
 };
 
 enum class PlanTest { kNone, kMalformed, kCollision, kKinematics, kRiskExecution, kRiskRemaining };
