@@ -314,6 +314,16 @@ TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLo
   EXPECT_GT(max_y, 8.4);
 }
 
+// Episode `episode` of the shipped office_car campaign, its cvar variant, cut at
+// mission_time_limit_s (the supervisor cases below come from its replays).
+Scenario officeCarEpisode(int episode, double mission_time_limit_s) {
+  const CampaignConfig config =
+      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/office_car.yaml");
+  Scenario s = variantScenario(config, episodeScenario(config, episode), 0);
+  s.mission_time_limit_s = mission_time_limit_s;
+  return s;
+}
+
 // office_car episode 1 (cvar): a refused plan stops the car at 1.4 m/s 2.2 s into the mission,
 // and the braking takes longer than one decision period. The supervisor used to decide "hold"
 // at the next decision with the car still at 1.2 m/s: a reference at rest, which the tracker
@@ -322,10 +332,7 @@ TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLo
 // brakes on; the speed falls no faster than a_brake and every hold or retreat starts at rest.
 TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 6 s car mission";
-  const CampaignConfig config =
-      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/office_car.yaml");
-  Scenario s = variantScenario(config, episodeScenario(config, 1), 0);
-  s.mission_time_limit_s = 6.0;
+  const Scenario s = officeCarEpisode(1, 6.0);
   const EpisodeResult result = runScenario(s);
   const double a_brake = s.robot.max_deceleration_mps2;
   int braking_on = 0;  // decisions that continue a stop begun earlier
@@ -363,10 +370,7 @@ TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
 // skipped under the sanitizers (repairs of 0.2-0.5 s each decision).
 TEST(Supervisor, ARetreatThatReachesTheStartEndsInsteadOfStandingStill) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 12 s car mission";
-  const CampaignConfig config =
-      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/office_car.yaml");
-  Scenario s = variantScenario(config, episodeScenario(config, 0), 0);
-  s.mission_time_limit_s = 12.0;
+  const Scenario s = officeCarEpisode(0, 12.0);
   const EpisodeResult result = runScenario(s);
   int retreating = 0;
   int standing = 0;
