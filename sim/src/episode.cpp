@@ -522,16 +522,18 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     }
     r.update.note = r.rejection.empty() ? repaired.note : r.rejection + "; " + repaired.note;
     const bool at_rest = s.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps;
-    // Still braking from an earlier stop: brake on at a_brake. A hold here would ask the robot
-    // to stop at once, faster than robot.max_deceleration allows (the tracker would follow it).
-    if ((moving_on || previous == StepStatus::kStopped) && !at_rest) {
+    // The robot got here moving (on a plan, or braking from an earlier stop): a retreat goes
+    // back from here.
+    const bool came_moving = moving_on || previous == StepStatus::kStopped;
+    if (came_moving) retreat_from = result.executed.size() - 1;
+    // Not at rest yet: brake (on) at a_brake. A hold here would ask the robot to stop at once,
+    // faster than robot.max_deceleration allows (the tracker would follow it).
+    if (came_moving && !at_rest) {
       r.status = StepStatus::kStopped;
       executing = brakingReference(executing.empty() ? r.update.plan : executing, s,
                                    check.settings().brake_deceleration_mps2);
-      retreat_from = result.executed.size() - 1;
       return;
     }
-    if (moving_on || previous == StepStatus::kStopped) retreat_from = result.executed.size() - 1;
     BeliefRoute route;  // kUnknown unless exploreOrEnd searched
     if (sup.explore_belief && !exploreOrEnd(r, s, &route)) return;
     if (hold_count < sup.hold_decisions &&
