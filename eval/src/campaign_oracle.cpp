@@ -310,6 +310,7 @@ EpisodeResult runOracleEpisode(const Scenario& scenario, const OracleSettings& s
   truth_check.alpha = scenario.risk.cost.alpha;
   PlanCheckSettings check_settings = planCheckSettings(scenario);
   check_settings.extrapolate_slope = false;  // the truth needs no forecast
+  check_settings.stop_evidence = 0.0;        // and vouches for every stopping point
   const PlanCheck check(world, robot, check_settings,
                         std::make_shared<const RiskCost>(truth->gpHandle(), truth_check));
   return runEpisode(*setup.world, setup.robot, setup.hazard, setup.start, episode, setup.gp,

@@ -74,6 +74,20 @@ std::vector<ReferenceSample> remainingPlan(const std::vector<ReferenceSample>& p
   return out;
 }
 
+// When the plan has travelled distance_m from its first sample (its end if it never does).
+double timeAtDistance(const std::vector<ReferenceSample>& plan, double distance_m) {
+  double travelled = 0.0;
+  for (std::size_t i = 1; i < plan.size(); ++i) {
+    const double step = (position(plan[i]) - position(plan[i - 1])).norm();
+    if (travelled + step >= distance_m) {
+      const double f = step > 0.0 ? (distance_m - travelled) / step : 0.0;
+      return plan[i - 1].t + f * (plan[i].t - plan[i - 1].t);
+    }
+    travelled += step;
+  }
+  return plan.back().t;
+}
+
 }  // namespace
 
 const char* toString(PlanTest test) {
@@ -105,6 +119,9 @@ PlanCheck::PlanCheck(std::shared_ptr<const World> world, RobotModel robot,
     throw std::invalid_argument("PlanCheckSettings.stop_evidence = " +
                                 formatNumber(settings_.stop_evidence) + " must be in [0, 1]");
   }
+  if (!(settings_.reaction_distance_m >= 0.0) || !std::isfinite(settings_.reaction_distance_m)) {
+    throw std::invalid_argument("PlanCheckSettings.reaction_distance_m must be finite and >= 0");
+  }
   if (!(settings_.collision_step_m >= 0.0) || !std::isfinite(settings_.collision_step_m)) {
     throw std::invalid_argument("PlanCheckSettings.collision_step_m must be finite and >= 0");
   }
@@ -120,8 +137,18 @@ double PlanCheck::stoppingDistance(double speed_mps) const {
   return speed_mps * speed_mps / (2.0 * settings_.brake_deceleration_mps2);
 }
 
-PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double t_now,
+PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan, double t_now,
                              double t_decision) const {
+  return run(plan, t_now, t_decision, false);
+}
+
+PlanVerdict PlanCheck::checkExecutionRisk(const std::vector<ReferenceSample>& plan, double t_now,
+                                          double t_decision) const {
+  return run(plan, t_now, t_decision, true);
+}
+
+PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t_now,
+                           double t_decision, bool execution_risk_only) const {
   PlanVerdict verdict;
   auto fail = [&](PlanTest test, std::string reason) {
     verdict.accepted = false;
@@ -143,7 +170,7 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
   const std::vector<ReferenceSample> plan = remainingPlan(plan_in, t_now);
 
   // 2. Collisions, on the plan resampled densely enough for the grid.
-  {
+  if (!execution_risk_only) {
     std::vector<Eigen::VectorXd> qs;
     qs.reserve(plan.size());
     for (const ReferenceSample& s : plan) qs.push_back(s.q);
@@ -165,7 +192,7 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
   }
 
   // 3. Kinematics.
-  for (std::size_t i = 0; i < plan.size(); ++i) {
+  for (std::size_t i = 0; i < plan.size() && !execution_risk_only; ++i) {
     const ReferenceSample& s = plan[i];
     const double speed = s.q_dot.head<2>().norm();
     if (settings_.max_speed_mps && speed > settings_.speed_tolerance * *settings_.max_speed_mps) {
@@ -201,7 +228,11 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
     }
   }
 
-  // 4. Belief: the execution span is [t_now, t_decision] plus the stopping distance.
+  // 4. Belief: the execution span is [t_now, t_decision] plus the stopping distance, the move
+  // cut at the reaction distance when the loop re-checks at every reading.
+  if (settings_.reaction_distance_m > 0.0) {
+    t_decision = std::min(t_decision, timeAtDistance(plan, settings_.reaction_distance_m));
+  }
   const ReferenceSample at_decision = sampleReference(plan, std::max(t_now, t_decision));
   const double stop_distance = stoppingDistance(at_decision.q_dot.head<2>().norm());
   bool in_execution = true;
@@ -289,11 +320,12 @@ PlanVerdict PlanCheck::check(const std::vector<ReferenceSample>& plan_in, double
           in_execution = false;
           verdict.execution_end_s = t;
           if (!stopsOnEvidence(a + s * (b - a), t)) return verdict;
+          if (execution_risk_only) break;
         }
       }
       if (!test(a + s * (b - a), t)) return verdict;
     }
-    if (!settings_.risk_whole_plan && !in_execution) break;
+    if ((execution_risk_only || !settings_.risk_whole_plan) && !in_execution) break;
   }
   // A plan that ends inside its execution span stops at its end.
   if (in_execution && !stopsOnEvidence(position(plan.back()), plan.back().t)) return verdict;

@@ -182,6 +182,9 @@ PlanCheckSettings planCheckSettings(const Scenario& s) {
   c.forecast_bias_window = s.risk.forecast_bias_window;
   c.growth_forecast_floor = s.risk.growth_forecast_floor;
   c.stop_evidence = s.risk.stop_evidence;
+  // The closed loop's safety monitor re-checks at every reading (SupervisorSettings), except in
+  // cautious mode, which runs without it (setupScenario).
+  c.reaction_distance_m = s.risk.cautious ? 0.0 : s.sensor.spacing;
   return c;
 }
 
@@ -235,6 +238,10 @@ ScenarioSetup setupScenario(const Scenario& scenario, const ScenarioOverrides& o
                                                   use_risk ? setup.risk : nullptr);
   if (scenario.risk.cautious && use_risk && usesIgpmp2(scenario.planner.type)) {
     e.supervisor.explore_belief = false;  // the planner explores its certified set itself
+    // Its plans end at rest inside the certified set, each its own stop; a mid-move brake along
+    // one climbs where the next plan would turn away (measured: source_on_line_cautious 23.1 ->
+    // 32.1 with the monitor, docs/results.md).
+    e.supervisor.safety_monitor = false;
     setup.planner = makeCautious(scenario, setup, overrides);
     return setup;
   }

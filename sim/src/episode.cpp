@@ -619,15 +619,28 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     if (!(t_end > now.t + 1e-9)) t_end = now.t + sup.decision_period_s;
 
     const std::vector<ReferenceSample> tracked = executing;
-    const std::vector<RobotState> visited = simulator.track(tracked, t_end);
-    for (const RobotState& s : visited) {
+    // The safety monitor (docs/math.md#plan-check): after each reading taken while the robot
+    // follows a plan, the rest of this move plus the stopping distance is checked again on the
+    // updated belief; a refusal ends the move there and the supervisor decides at once, instead
+    // of at the move's end, up to v·T later, when braking may no longer stop short of the rise.
+    const bool monitor = sup.safety_monitor && follow_now && check.risk() != nullptr;
+    std::string interrupt;  // the monitor's reason to end this move early
+    simulator.track(tracked, t_end, [&](const RobotState& s) {
       distance_since_sample += (position(s) - position(result.executed.back())).norm();
       result.executed.push_back(s);
       if (settings.sample_spacing_m > 0.0 && distance_since_sample >= settings.sample_spacing_m) {
         takeSample(s, step);
         distance_since_sample = 0.0;
+        if (monitor && s.t < t_end - 1e-9) {
+          const PlanVerdict verdict = check.checkExecutionRisk(tracked, s.t, t_end);
+          if (verdict.failed == PlanTest::kRiskExecution) {
+            interrupt = verdict.reason;
+            return false;
+          }
+        }
       }
-    }
+      return true;
+    });
     const RobotState reached = simulator.state();
     if (settings.sample_spacing_m == 0.0) takeSample(reached, step);
     const double tracking_error =
@@ -635,12 +648,16 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     const StepStatus before = result.steps.back().status;
     const bool moved_on_plan = followsPlan(before);
     PlanUpdate proposal;
-    if (moved_on_plan && std::abs(reached.t - planner_end) < 1e-6) {
+    if (moved_on_plan && interrupt.empty() && std::abs(reached.t - planner_end) < 1e-6) {
       proposal = planner.update(reached);
     } else if (moved_on_plan) {
-      proposal.plan = executing;  // cut short by the mission's end: nothing new proposed
+      // Cut short by the monitor or the mission's end: nothing new proposed, the plan being
+      // followed is decided on again from here.
+      proposal.plan = executing;
+      if (!interrupt.empty()) proposal.note = "safety monitor: " + interrupt;
     }
     StepRecord r = makeRecord(step, reached, std::move(proposal), tracking_error);
+    r.interrupted = !interrupt.empty();
     decide(r, reached, before);
     push(std::move(r));
   }
@@ -676,6 +693,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       replan_ms.push_back(1e3 * r.update.planning_time_s);
     }
     if (r.rejected_by != PlanTest::kNone) ++m.failed_replans;
+    if (r.interrupted) ++m.interrupts;
     switch (r.status) {
       case StepStatus::kAccepted: ++m.accepted; break;
       case StepStatus::kRepaired: ++m.repaired; break;

@@ -27,6 +27,12 @@ void RobotSimulator::reset(const RobotState& state) { state_ = state; }
 
 std::vector<RobotState> RobotSimulator::track(const std::vector<ReferenceSample>& reference,
                                               double t_end) {
+  return track(reference, t_end, {});
+}
+
+std::vector<RobotState> RobotSimulator::track(
+    const std::vector<ReferenceSample>& reference, double t_end,
+    const std::function<bool(const RobotState&)>& keep_going) {
   std::vector<RobotState> visited;
   const double dt_nominal = settings_.control_period_s;
   while (state_.t < t_end - 1e-12) {
@@ -66,6 +72,7 @@ std::vector<RobotState> RobotSimulator::track(const std::vector<ReferenceSample>
       state_ = {t_next, q, q_dot};
     }
     visited.push_back(state_);
+    if (keep_going && !keep_going(state_)) break;
   }
   return visited;
 }

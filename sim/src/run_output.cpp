@@ -160,6 +160,7 @@ std::string metricsToJson(const EpisodeMetrics& m, int indent) {
   j["steps"] = m.steps;
   j["replans"] = m.replans;
   j["failed_replans"] = m.failed_replans;
+  j["interrupts"] = m.interrupts;
   j["verdict"] = m.verdict;
   j["verdict_reason"] = m.verdict_reason;
   j["accepted_steps"] = m.accepted;
@@ -313,7 +314,7 @@ void RunRecorder::finish(const EpisodeResult& result) const {
     out << "step,t,planning_time_ms,max_plan_risk,num_samples,replanned,solver_iterations,"
            "tracking_error_m,plan_usable,status,rejected_by,executed_plan_risk,global_search,"
            "global_search_ms,candidates,candidates_passed,winner,certified_area_m2,"
-           "frontier,frontier_x,frontier_y,triggered,trigger_count\n";
+           "frontier,frontier_x,frontier_y,triggered,trigger_count,interrupted\n";
     int trigger_count = 0;  // BIT*'s event triggers so far, this step's included
     for (const StepRecord& r : result.steps) {
       if (r.update.replan_trigger) ++trigger_count;
@@ -337,7 +338,8 @@ void RunRecorder::finish(const EpisodeResult& result) const {
       } else {
         out << "0,,0,0,";
       }
-      out << (r.update.replan_trigger ? 1 : 0) << "," << trigger_count << "\n";
+      out << (r.update.replan_trigger ? 1 : 0) << "," << trigger_count << ","
+          << (r.interrupted ? 1 : 0) << "\n";
       per_step.push_back(1e3 * r.update.planning_time_s);
     }
     file.commit();

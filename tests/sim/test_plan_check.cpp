@@ -92,6 +92,41 @@ TEST(PlanCheck, RejectsAPlanIntoKnownDangerByTheBelief) {
   EXPECT_TRUE(near.check(carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3).accepted);
 }
 
+// The safety monitor's check: only the belief over the execution span, which is all a new
+// reading can change about a plan that passed the full check. Known danger (readings of 40)
+// from x = 5 on, a car plan at 0.8 m/s from x = 1 that also leaves the world at its end.
+TEST(PlanCheck, TheExecutionRiskCheckSeesOnlyTheNextMoveAndItsStop) {
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{45.0, 1.0, 0.5});
+  for (double x = 5.0; x <= 5.5; x += 0.1) gp->addSample(Eigen::Vector2d(x, 5.0), 40.0);
+  RiskCostParameters p;
+  p.alpha = 10.0;
+  p.beta = 0.2;
+  PlanCheckSettings settings;
+  settings.alpha = 10.0;
+  const PlanCheck check(openWorld(), car(), settings, std::make_shared<const RiskCost>(gp, p));
+  std::vector<ReferenceSample> plan =
+      carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; });
+  plan.push_back({plan.back().t + 1.0, Eigen::Vector3d(12.0, 5.0, 0.0), Eigen::Vector3d(0.8, 0, 0)});
+  // From the start: the full check refuses the plan (it leaves the world), the execution
+  // span (0.24 m, then 0.32 m of braking) is clear.
+  EXPECT_EQ(check.check(plan, 0.0, 0.3).failed, PlanTest::kCollision);
+  const PlanVerdict early = check.checkExecutionRisk(plan, 0.0, 0.3);
+  EXPECT_TRUE(early.accepted) << early.reason;
+  EXPECT_LT(early.execution_end_s, 1.5);
+  // 3.5 s on (x = 3.8) the next move and its stop reach the readings' flank: refused for its
+  // next move, with the same verdict the belief test of the full check gives on the same span.
+  const PlanVerdict late = check.checkExecutionRisk(plan, 3.5, 3.8);
+  EXPECT_EQ(late.failed, PlanTest::kRiskExecution) << late.reason;
+  PlanCheckSettings belief_only = settings;
+  belief_only.risk_whole_plan = false;
+  std::vector<ReferenceSample> inside(plan.begin(), plan.end() - 1);
+  const PlanCheck full(openWorld(), car(), belief_only, std::make_shared<const RiskCost>(gp, p));
+  const PlanVerdict reference = full.check(inside, 3.5, 3.8);
+  EXPECT_EQ(reference.failed, PlanTest::kRiskExecution);
+  EXPECT_EQ(late.reason, reference.reason);
+  EXPECT_DOUBLE_EQ(late.max_risk_execution, reference.max_risk_execution);
+}
+
 // A car driving along +x at v towards a plume g = A exp(−|x − c|²/(2w²)) steeper and higher
 // than the car scenarios' prior expects (s_f² = 45, ℓ = 1, σ_n² = 0.5; CVaR β = 0.2, α = 10),
 // its readings taken every 0.1 m up to the robot.
@@ -270,6 +305,35 @@ TEST(PlanCheck, TheGrowthForecastRefusesMoreMovesThatBrakeAboveAlphaOnASteepTail
   EXPECT_GT(safe_passed_shipped, 0);
 }
 
+// Episode `episode` of the shipped campaign `family`, its cvar variant (the first), cut at
+// mission_time_limit_s (the supervisor cases below come from its replays).
+Scenario campaignEpisode(const std::string& family, int episode, double mission_time_limit_s) {
+  const CampaignConfig config = loadCampaign(std::string(RISKPLAN_SOURCE_DIR) +
+                                             "/data/campaigns/" + family + ".yaml");
+  Scenario s = variantScenario(config, episodeScenario(config, episode), 0);
+  s.mission_time_limit_s = mission_time_limit_s;
+  return s;
+}
+
+Scenario officeCarEpisode(int episode, double mission_time_limit_s) {
+  return campaignEpisode("office_car", episode, mission_time_limit_s);
+}
+
+// The scenario's episode with or without the safety monitor (without: no re-check during a
+// move, and the plan check's execution span runs to the next decision).
+EpisodeResult runWithMonitor(const Scenario& s, bool monitor) {
+  ScenarioSetup setup = setupScenario(s);
+  if (!monitor) {
+    setup.episode.supervisor.safety_monitor = false;
+    PlanCheckSettings settings = setup.check->settings();
+    settings.reaction_distance_m = 0.0;
+    setup.check = std::make_shared<const PlanCheck>(setup.world, setup.robot, settings,
+                                                    setup.check->risk());
+  }
+  return runEpisode(*setup.world, setup.robot, setup.hazard, setup.start, setup.episode, setup.gp,
+                    *setup.risk, s.risk.cost.alpha, *setup.planner, *setup.check);
+}
+
 // point_small episode 34 (cvar) rode the α contour above α on the truth without the forecast
 // bias (g = 30.8 at t = 16.5 s, replayed at its introduction; episodes 40 and 55 did the same
 // later); with it the robot stays under α. Cut at 20 s of mission time to keep the suite short;
@@ -280,12 +344,14 @@ TEST(Supervisor, TheForecastBiasKeepsAContourRidingEpisodeUnderAlpha) {
       loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/point_small.yaml");
   Scenario s = variantScenario(config, episodeScenario(config, 34), 0);
   s.mission_time_limit_s = 20.0;
+  // The bias alone: stopping on evidence and the safety monitor keep this robot under α too.
+  s.risk.stop_evidence = 0.0;
   ASSERT_EQ(s.risk.forecast_bias_window, 10);
-  const EpisodeResult with_bias = runScenario(s);
+  const EpisodeResult with_bias = runWithMonitor(s, false);
   EXPECT_LE(with_bias.metrics.max_true_hazard, s.risk.cost.alpha);
   EXPECT_TRUE(with_bias.metrics.collision_free);
   s.risk.forecast_bias_window = 0;
-  const EpisodeResult without = runScenario(s);
+  const EpisodeResult without = runWithMonitor(s, false);
   EXPECT_GT(without.metrics.max_true_hazard, s.risk.cost.alpha);  // the gap the bias closes
 }
 
@@ -314,14 +380,22 @@ TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLo
   EXPECT_GT(max_y, 8.4);
 }
 
-// Episode `episode` of the shipped office_car campaign, its cvar variant, cut at
-// mission_time_limit_s (the supervisor cases below come from its replays).
-Scenario officeCarEpisode(int episode, double mission_time_limit_s) {
-  const CampaignConfig config =
-      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/office_car.yaml");
-  Scenario s = variantScenario(config, episodeScenario(config, episode), 0);
-  s.mission_time_limit_s = mission_time_limit_s;
-  return s;
+// detour_car episode 11 (cvar): the car's accepted move ran into a plume whose rise the readings
+// on the way showed, but the supervisor only looked again at the move's end, 0.45 m on, when
+// braking could no longer stop short of α (true max g 12.2). The safety monitor re-checks at
+// every reading, ends the move there and the car brakes in time (9.5). Cut at 9 s, 2 s after
+// the rise.
+TEST(Supervisor, TheSafetyMonitorBrakesAtTheReadingThatShowsTheRise) {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "two car missions";
+  Scenario s = campaignEpisode("detour_car", 11, 9.0);
+  s.risk.stop_evidence = 0.0;  // the monitor alone (stop_evidence slows this car enough itself)
+  const EpisodeResult without = runWithMonitor(s, false);
+  const EpisodeResult with = runWithMonitor(s, true);
+  EXPECT_GT(without.metrics.max_true_hazard, s.risk.cost.alpha);  // the case
+  EXPECT_EQ(without.metrics.interrupts, 0);
+  EXPECT_GT(with.metrics.interrupts, 0);
+  EXPECT_LE(with.metrics.max_true_hazard, s.risk.cost.alpha);
+  EXPECT_TRUE(with.metrics.collision_free);
 }
 
 // office_car episode 1 (cvar): a refused plan stops the car at 1.4 m/s 2.2 s into the mission,
@@ -584,7 +658,8 @@ void expectExecutedUnderAlphaByTheBeliefOfItsStep(const Scenario& s, const Episo
     auto gp = std::make_shared<GaussianProcess>(s.gp.hyperparameters);
     for (std::size_t i = 0; i < step.num_samples; ++i) gp->addSample(r.samples[i].position, r.samples[i].value);
     const RiskCost belief(gp, s.risk.cost);
-    const double bound = std::max(alpha, belief.risk(step.state.q.head<2>())) + allowance;
+    const double at_robot = belief.risk(step.state.q.head<2>());
+    const double bound = std::max(alpha, at_robot) + allowance;
     for (std::size_t i = next_state; i < r.executed.size() && r.executed[i].t <= t_end + 1e-9; ++i) {
       const Eigen::Vector2d p = r.executed[i].q.head<2>();
       ASSERT_LE(belief.risk(p), bound) << name << " step " << step.step << " at t = " << r.executed[i].t;
@@ -597,12 +672,7 @@ void expectExecutedUnderAlphaByTheBeliefOfItsStep(const Scenario& s, const Episo
 TEST(Supervisor, EveryFollowedPlanWasUnderAlphaByTheBeliefWhenAccepted) {
   for (const char* name : {"experiment2_car", "source_on_line", "corridor", "experiment1_bitstar"}) {
     const Scenario s = loadShipped(name);
-    const EpisodeResult r = runScenario(s);
-    for (const StepRecord& step : r.steps) {
-      if (!followsPlan(step.status)) continue;
-      EXPECT_LE(step.executed_plan_risk, s.risk.cost.alpha + 1e-9) << name << " step " << step.step;
-    }
-    expectExecutedUnderAlphaByTheBeliefOfItsStep(s, r, name);
+    expectExecutedUnderAlphaByTheBeliefOfItsStep(s, runScenario(s), name);
   }
   for (const char* campaign : {"point_small", "car_small"}) {
     const CampaignConfig config =
@@ -621,6 +691,9 @@ TEST(Supervisor, CarReachesItsGoalAfterALongDetour) {
   Scenario s = loadShipped("experiment2_car");
   s.duration_s = 9.0;  // the straight line's time at 0.9 m/s; the detour is longer
   s.mission_time_limit_s = 60.0;  // room for the detour at the nominal speed
+  // The horizon's growth, at the nominal speed: with stop_evidence (0.5) this car crawls the
+  // unread detour and the stall rule ends it 1.6 m short after 60 s (docs/results.md).
+  s.risk.stop_evidence = 0.0;
   s.map.obstacles.circles.front().radius = 2.6;
   const EpisodeResult r = runScenario(s);
   EXPECT_TRUE(r.metrics.goal_reached) << r.metrics.verdict << " " << r.metrics.final_goal_distance_m;

@@ -71,6 +71,11 @@ struct PlanCheckSettings {
   // σ must be ≤ stop_evidence·s_f, so the robot can always halt where its readings, not the
   // prior alone, vouch for r_β ≤ α (docs/math.md#plan-check). 0 = off.
   double stop_evidence = 0.0;
+  // Reaction distance: the robot re-checks its plan after every reading (the closed loop's
+  // safety monitor, readings this far apart), so the execution span's move part ends at the
+  // sooner of t_decision and the time the plan has travelled this far from t_now; the stopping
+  // distance is added from there. 0 = the move runs to t_decision (a loop without the monitor).
+  double reaction_distance_m = 0.0;
 };
 
 enum class PlanTest { kNone, kMalformed, kCollision, kKinematics, kRiskExecution, kRiskRemaining };
@@ -102,6 +107,13 @@ class PlanCheck {
   // t_decision: when the next decision is taken (the end of the next move).
   PlanVerdict check(const std::vector<ReferenceSample>& plan, double t_now, double t_decision) const;
 
+  // Test 4 on the execution span only (after test 1): what new readings can change about a plan
+  // that passed check() earlier — its collision and kinematics tests depend on the plan alone,
+  // the rest of the plan is the next decision's business. The safety monitor of the closed loop
+  // runs it at every reading during a move (docs/math.md#plan-check, "Safety monitor").
+  PlanVerdict checkExecutionRisk(const std::vector<ReferenceSample>& plan, double t_now,
+                                 double t_decision) const;
+
   // v²/(2·a_brake), m.
   double stoppingDistance(double speed_mps) const;
 
@@ -111,6 +123,9 @@ class PlanCheck {
   const std::shared_ptr<const RiskCost>& risk() const { return risk_; }
 
  private:
+  PlanVerdict run(const std::vector<ReferenceSample>& plan, double t_now, double t_decision,
+                  bool execution_risk_only) const;
+
   std::shared_ptr<const World> world_;
   RobotModel robot_;
   PlanCheckSettings settings_;

@@ -105,8 +105,9 @@ struct ScenarioRisk {
   // with the log-slope ∂_u μ / max(μ, floor·α) (0 = the linear forecast).
   double growth_forecast_floor = 0.25;
   // PlanCheckSettings::stop_evidence: the robot's stopping point needs σ ≤ stop_evidence·s_f
-  // (0 = off): it may not count on the prior alone for where it would halt.
-  double stop_evidence = 0.0;
+  // (0 = off): it may not count on the prior alone for where it would halt. 0.5 by measurement
+  // (docs/results.md#the-safety-monitor-and-stopping-on-evidence-by-default).
+  double stop_evidence = 0.5;
   // `mode: optimistic | cautious`. Optimistic (the paper's): unexplored space carries the prior's
   // risk, under α, and is trusted. Cautious: the prior's risk is above α, and the robot only plans
   // inside the certified set {r_β ≤ α − δ} (docs/math.md#cautious-mode).

@@ -57,6 +57,11 @@ struct SupervisorSettings {
   // A proposal refused for its next move (risk or kinematics) is tried at 1/2 and 1/4 of its
   // speed along the same path before the planner's repairs.
   bool slow_down = true;
+  // The safety monitor: while the robot follows a plan, every reading re-checks the rest of
+  // the move and the stopping distance after it on the updated belief
+  // (PlanCheck::checkExecutionRisk); a refusal ends the move at once and the supervisor decides
+  // there (slow down, repair, brake). Needs sample_spacing_m > 0 (readings during a move).
+  bool safety_monitor = true;
   // false: no belief route, exploring or stall verdict of the supervisor's own — the planner
   // explores and decides the verdict itself (cautious mode's certified-set frontier); a failed
   // repair at rest holds, then retreats.
@@ -113,6 +118,7 @@ struct StepRecord {
   StepStatus status = StepStatus::kAccepted;
   PlanTest rejected_by = PlanTest::kNone;  // the test the proposal failed (kNone: passed)
   std::string rejection;                   // the plan check's reason
+  bool interrupted = false;  // the safety monitor ended the move that led here early
   // max r_β over the execution span of the plan the robot follows after this step, by the
   // belief at this step (0 when stopped, holding or retreating).
   double executed_plan_risk = 0.0;
@@ -138,6 +144,7 @@ struct EpisodeMetrics {
   int steps = 0;
   int replans = 0;
   int failed_replans = 0;  // proposals the plan check refused
+  int interrupts = 0;      // moves the safety monitor ended early
   int accepted = 0;        // per status, over steps ≥ 1
   int repaired = 0;
   int stopped = 0;

@@ -5,6 +5,7 @@
 // instead of being executed as if it were feasible.
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -37,6 +38,10 @@ class RobotSimulator {
   // Executes from the current time to t_end, tracking the reference; returns every state
   // visited at the control period (the last one at t_end), not including the current one.
   std::vector<RobotState> track(const std::vector<ReferenceSample>& reference, double t_end);
+  // The same, asking keep_going after each state visited: false stops the move there (the
+  // safety monitor's interrupt). The states up to the stop are those track() would visit.
+  std::vector<RobotState> track(const std::vector<ReferenceSample>& reference, double t_end,
+                                const std::function<bool(const RobotState&)>& keep_going);
 
  private:
   RobotType type_;
