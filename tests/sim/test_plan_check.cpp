@@ -315,10 +315,6 @@ Scenario campaignEpisode(const std::string& family, int episode, double mission_
   return s;
 }
 
-Scenario officeCarEpisode(int episode, double mission_time_limit_s) {
-  return campaignEpisode("office_car", episode, mission_time_limit_s);
-}
-
 // The scenario's episode with or without the safety monitor (without: no re-check during a
 // move, and the plan check's execution span runs to the next decision).
 EpisodeResult runWithMonitor(const Scenario& s, bool monitor) {
@@ -406,7 +402,7 @@ TEST(Supervisor, TheSafetyMonitorBrakesAtTheReadingThatShowsTheRise) {
 // brakes on; the speed falls no faster than a_brake and every hold or retreat starts at rest.
 TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 6 s car mission";
-  const Scenario s = officeCarEpisode(1, 6.0);
+  const Scenario s = campaignEpisode("office_car", 1, 6.0);
   const EpisodeResult result = runScenario(s);
   const double a_brake = s.robot.max_deceleration_mps2;
   int braking_on = 0;  // decisions that continue a stop begun earlier
@@ -444,7 +440,7 @@ TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
 // skipped under the sanitizers (repairs of 0.2-0.5 s each decision).
 TEST(Supervisor, ARetreatThatReachesTheStartEndsInsteadOfStandingStill) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 12 s car mission";
-  const Scenario s = officeCarEpisode(0, 12.0);
+  const Scenario s = campaignEpisode("office_car", 0, 12.0);
   const EpisodeResult result = runScenario(s);
   int retreating = 0;
   int standing = 0;
@@ -658,8 +654,7 @@ void expectExecutedUnderAlphaByTheBeliefOfItsStep(const Scenario& s, const Episo
     auto gp = std::make_shared<GaussianProcess>(s.gp.hyperparameters);
     for (std::size_t i = 0; i < step.num_samples; ++i) gp->addSample(r.samples[i].position, r.samples[i].value);
     const RiskCost belief(gp, s.risk.cost);
-    const double at_robot = belief.risk(step.state.q.head<2>());
-    const double bound = std::max(alpha, at_robot) + allowance;
+    const double bound = std::max(alpha, belief.risk(step.state.q.head<2>())) + allowance;
     for (std::size_t i = next_state; i < r.executed.size() && r.executed[i].t <= t_end + 1e-9; ++i) {
       const Eigen::Vector2d p = r.executed[i].q.head<2>();
       ASSERT_LE(belief.risk(p), bound) << name << " step " << step.step << " at t = " << r.executed[i].t;
