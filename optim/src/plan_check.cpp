@@ -196,6 +196,7 @@ PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t
     const ReferenceSample& s = plan[i];
     const double speed = s.q_dot.head<2>().norm();
     if (settings_.max_speed_mps && speed > settings_.speed_tolerance * *settings_.max_speed_mps) {
+      verdict.failed_at_s = s.t;
       return fail(PlanTest::kKinematics, "planned speed " + formatNumber(speed) + " m/s at t = " +
                                              formatNumber(s.t) + " s exceeds the limit " +
                                              formatNumber(*settings_.max_speed_mps) + " m/s");
@@ -207,6 +208,7 @@ PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t
       // The heading difference must be coverable at the turn-rate limit within the interval
       // (an interval of zero length may not turn at all).
       if (dtheta > settings_.turn_rate_tolerance * settings_.max_turn_rate_radps * dt + 1e-9) {
+        verdict.failed_at_s = plan[i - 1].t;
         return fail(PlanTest::kKinematics,
                     "planned heading turns by " + formatNumber(dtheta) + " rad in " +
                         formatNumber(dt) + " s at t = " + formatNumber(s.t) +
@@ -220,6 +222,7 @@ PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t
       const double longitudinal = s.q_dot[0] * c + s.q_dot[1] * sn;
       const double slip = std::atan2(std::abs(lateral), std::abs(longitudinal));
       if (slip > settings_.max_slip_rad) {
+        verdict.failed_at_s = s.t;
         return fail(PlanTest::kKinematics, "planned heading is " + formatNumber(slip) +
                                                " rad off the direction of travel at t = " +
                                                formatNumber(s.t) + " s (limit " +
@@ -280,6 +283,7 @@ PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t
     if (in_execution) verdict.max_risk_execution = std::max(verdict.max_risk_execution, r);
     const double bound = in_execution ? execution_bound : settings_.alpha;
     if (r > bound) {
+      verdict.failed_at_s = t;
       fail(in_execution ? PlanTest::kRiskExecution : PlanTest::kRiskRemaining,
            std::string(in_execution ? "the next move" : "the plan") + " reaches r = " +
                formatNumber(r) + " > alpha " + formatNumber(settings_.alpha) + " at " +

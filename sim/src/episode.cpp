@@ -263,6 +263,14 @@ std::vector<ReferenceSample> brakingReference(const std::vector<ReferenceSample>
   return out;
 }
 
+double travelled(const std::vector<ReferenceSample>& plan) {
+  double length = 0.0;
+  for (std::size_t k = 1; k < plan.size(); ++k) {
+    length += (plan[k].q.head<2>() - plan[k - 1].q.head<2>()).norm();
+  }
+  return length;
+}
+
 std::vector<ReferenceSample> holdReference(const RobotState& now, double until) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(now.q.size());
   return {{now.t, now.q, zero}, {until, now.q, zero}};
@@ -334,6 +342,35 @@ std::vector<ReferenceSample> slowedReference(const std::vector<ReferenceSample>&
     s.t = t0 + (s.t - t0) / rate;
     s.q_dot *= rate;
   }
+  return out;
+}
+
+std::vector<ReferenceSample> stopShortReference(const std::vector<ReferenceSample>& plan,
+                                                const RobotState& now, double t_fail,
+                                                double deceleration, double stop_margin_m) {
+  // The plan from the robot's state to t_fail, with arc lengths.
+  std::vector<ReferenceSample> ahead{{now.t, now.q, now.q_dot}};
+  for (const ReferenceSample& s : plan) {
+    if (s.t > now.t + 1e-9 && s.t < t_fail) ahead.push_back(s);
+  }
+  std::vector<double> arc{0.0};
+  for (std::size_t i = 1; i < ahead.size(); ++i) {
+    arc.push_back(arc.back() + (ahead[i].q.head<2>() - ahead[i - 1].q.head<2>()).norm());
+  }
+  const Eigen::Vector2d fail_point = sampleReference(plan, t_fail).q.head<2>();
+  const double stop_at = arc.back() + (fail_point - ahead.back().q.head<2>()).norm() - stop_margin_m;
+  // The last sample from which braking at a ends by stop_at: s_k + v_k²/2a ≤ stop_at.
+  std::size_t brake_from = ahead.size();  // none
+  for (std::size_t k = 0; k < ahead.size(); ++k) {
+    const double v = ahead[k].q_dot.head<2>().norm();
+    if (arc[k] + v * v / (2.0 * deceleration) <= stop_at) brake_from = k;
+  }
+  if (brake_from == ahead.size()) return {};
+  const ReferenceSample& b = ahead[brake_from];
+  std::vector<ReferenceSample> out(ahead.begin(), ahead.begin() + static_cast<long>(brake_from));
+  const std::vector<ReferenceSample> braking =
+      brakingReference(plan, RobotState{b.t, b.q, b.q_dot}, deceleration);
+  out.insert(out.end(), braking.begin(), braking.end());
   return out;
 }
 
@@ -465,6 +502,31 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
   // Decides what the robot does after the proposal made at state s; fills the record.
   auto decide = [&](StepRecord& r, const RobotState& s, StepStatus previous) {
     const bool moving_on = followsPlan(previous);
+    // When the proposal failed only further on (kRiskRemaining): the time of its first point
+    // above α, short of which the robot may still go.
+    double unsafe_at = std::numeric_limits<double>::quiet_NaN();
+    // Stopping short: the proposal, refused only for a point it reaches at t_fail, followed to
+    // a stop at a_brake before that point — a plan that passes the whole check — so the robot
+    // keeps moving and sensing and the next decision sees what lies there. The belief above α
+    // that far ahead is often the edge of the readings, a kinematic flaw there the next
+    // replan's to smooth (docs/math.md#plan-check, "Stopping short"). A stop that leaves less
+    // than explore_min_m to travel is no progress, and a robot at rest (its plans start at
+    // its own speed, so their next move creeps) has the ladder's hold, route and retreat to
+    // go on with: false, and the ladder goes on.
+    auto stopShort = [&](StepRecord& rec, const RobotState& now, double t_fail,
+                         const std::string& why) {
+      if (now.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps) return false;
+      std::vector<ReferenceSample> short_plan =
+          stopShortReference(rec.update.plan, now, t_fail, check.settings().brake_deceleration_mps2,
+                             check.settings().risk_spacing_m);
+      if (short_plan.size() < 2 || travelled(short_plan) < sup.explore_min_m ||
+          !check.check(short_plan, now.t, now.t + sup.decision_period_s).accepted) {
+        return false;
+      }
+      rec.update.note = why + "; stops short at " + formatPoint(short_plan.back().q.head<2>());
+      follow(rec, now, std::move(short_plan), StepStatus::kRepaired);
+      return true;
+    };
     // The planner's own proof that the mission cannot go on (cautious mode, at rest).
     auto endsMission = [&](const PlanUpdate& u) {
       if (u.infeasible.empty()) return false;
@@ -491,6 +553,12 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       }
       r.rejected_by = verdict.failed;
       r.rejection = verdict.reason;
+      if (verdict.failed == PlanTest::kRiskRemaining) unsafe_at = verdict.failed_at_s;
+      // A kinematic flaw further on is the next replan's to smooth: the next move is kept.
+      if (verdict.failed == PlanTest::kKinematics && std::isfinite(verdict.failed_at_s) &&
+          stopShort(r, s, verdict.failed_at_s, r.rejection)) {
+        return;
+      }
       // Slower on the same path before any repair: the execution span shrinks with the speed
       // (v·T + v²/2a), so a next move refused at full speed may pass at a fraction of it.
       if (sup.slow_down && (verdict.failed == PlanTest::kRiskExecution ||
@@ -521,6 +589,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       return;
     }
     r.update.note = r.rejection.empty() ? repaired.note : r.rejection + "; " + repaired.note;
+    // No repair avoids the point above α the proposal reaches later on: stop short of it.
+    if (std::isfinite(unsafe_at) && stopShort(r, s, unsafe_at, r.update.note)) return;
     const bool at_rest = s.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps;
     // The robot got here moving (on a plan, or braking from an earlier stop): a retreat goes
     // back from here.
@@ -543,13 +613,15 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       executing = holdReference(s, s.t + sup.decision_period_s);
       return;
     }
+    // The hold is over and the belief still has a route to the goal (a loop the local repairs
+    // do not find): the route, optimised, if its plan passes the check — before retreating,
+    // which only helps where the robot is boxed in. The safety monitor re-checks it at every
+    // reading like any followed plan.
+    if (route.kind == BeliefRoute::Kind::kToGoal &&
+        followBeliefRoute(r, s, route, 0.0, StepStatus::kRepaired)) {
+      return;
+    }
     if (retreated_m >= sup.max_retreat_m || retreat_from == 0) {
-      // The retreat is exhausted but the belief still has a route to the goal (a loop the
-      // local repairs do not find): the route, optimised, if its plan passes the check.
-      if (route.kind == BeliefRoute::Kind::kToGoal &&
-          followBeliefRoute(r, s, route, 0.0, StepStatus::kRepaired)) {
-        return;
-      }
       r.status = StepStatus::kInfeasible;
       result.metrics.verdict_reason =
           "no plan under alpha passes the plan check from anywhere the robot retreated to";

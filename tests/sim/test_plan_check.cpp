@@ -330,15 +330,16 @@ EpisodeResult runWithMonitor(const Scenario& s, bool monitor) {
                     *setup.risk, s.risk.cost.alpha, *setup.planner, *setup.check);
 }
 
-// point_small episode 34 (cvar) rode the α contour above α on the truth without the forecast
-// bias (g = 30.8 at t = 16.5 s, replayed at its introduction; episodes 40 and 55 did the same
-// later); with it the robot stays under α. Cut at 20 s of mission time to keep the suite short;
-// skipped under the sanitizers (5-10x slower; the same code runs in the shorter tests).
+// point_small episode 30 (cvar) rides the α contour above α on the truth without the forecast
+// bias (32.1 when found; episodes 34, 40 and 55 did before the supervisor stopped plans short
+// of later danger and followed the belief's route before retreating); with it the robot stays
+// under α. Cut at 20 s of mission time to keep the suite short; skipped under the sanitizers
+// (5-10x slower; the same code runs in the shorter tests).
 TEST(Supervisor, TheForecastBiasKeepsAContourRidingEpisodeUnderAlpha) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "two 20 s episodes";
   const CampaignConfig config =
       loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/point_small.yaml");
-  Scenario s = variantScenario(config, episodeScenario(config, 34), 0);
+  Scenario s = variantScenario(config, episodeScenario(config, 30), 0);
   s.mission_time_limit_s = 20.0;
   // The bias alone: stopping on evidence and the safety monitor keep this robot under α too.
   s.risk.stop_evidence = 0.0;
@@ -394,15 +395,17 @@ TEST(Supervisor, TheSafetyMonitorBrakesAtTheReadingThatShowsTheRise) {
   EXPECT_TRUE(with.metrics.collision_free);
 }
 
-// office_car episode 1 (cvar): a refused plan stops the car at 1.4 m/s 2.2 s into the mission,
-// and the braking takes longer than one decision period. The supervisor used to decide "hold"
-// at the next decision with the car still at 1.2 m/s: a reference at rest, which the tracker
+// office_car episode 9 (cvar): in front of the source, 6 s into the mission, nothing passes and
+// the car stops from about 1 m/s; the braking takes longer than one decision period. (Episode 1
+// showed it first; since a plan refused only further on stops short, its car no longer brakes
+// there.) The supervisor used to decide "hold" at the next decision with the car still moving:
+// a reference at rest, which the tracker
 // followed by stopping at once, far harder than robot.max_deceleration — a stop the robot
 // cannot make, and one that ended short of where the real brake would have taken it. Now it
 // brakes on; the speed falls no faster than a_brake and every hold or retreat starts at rest.
 TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
-  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 6 s car mission";
-  const Scenario s = campaignEpisode("office_car", 1, 6.0);
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 7 s car mission";
+  const Scenario s = campaignEpisode("office_car", 9, 7.0);
   const EpisodeResult result = runScenario(s);
   const double a_brake = s.robot.max_deceleration_mps2;
   int braking_on = 0;  // decisions that continue a stop begun earlier
@@ -457,6 +460,26 @@ TEST(Supervisor, ARetreatThatReachesTheStartEndsInsteadOfStandingStill) {
   EXPECT_LE(result.metrics.max_true_hazard, s.risk.cost.alpha);
 }
 
+// office_car episode 0 (cvar): 2 m from the start, the corridor's plan was refused for a point
+// 1.5 m ahead where r_β = 10.006 > α = 10 — the edge of the readings, where noise around g = 0
+// nudged the mean up under a prior risk of 9.39 — and no repair passed, so the car braked,
+// held and retreated to its start (at 7 s it stood at x = 1.9). Now it follows the proposal to
+// a stop short of that point, keeps reading, and the point moves on with the readings: by 7 s
+// it is more than 3 m down the corridor, under α on the truth.
+TEST(Supervisor, APlanRefusedOnlyFurtherOnDoesNotStopTheCarInUnreadGround) {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 7 s car mission";
+  const Scenario s = campaignEpisode("office_car", 0, 7.0);
+  const EpisodeResult result = runScenario(s);
+  int stopped_short = 0;
+  for (const StepRecord& step : result.steps) {
+    stopped_short += step.update.note.find("stops short") != std::string::npos;
+  }
+  EXPECT_GT(stopped_short, 0);
+  EXPECT_GT(result.executed.back().q[0] - s.start.position.x(), 3.0);
+  EXPECT_TRUE(result.metrics.collision_free);
+  EXPECT_LE(result.metrics.max_true_hazard, s.risk.cost.alpha);
+}
+
 TEST(Supervisor, ASlowedPlanKeepsItsPathAndShrinksTheNextMoveUntilItPasses) {
   const PlumeApproach approach;
   const std::vector<ReferenceSample> plan = approach.plan();
@@ -488,6 +511,60 @@ TEST(Supervisor, ASlowedPlanKeepsItsPathAndShrinksTheNextMoveUntilItPasses) {
   const double stop_x =
       approach.x0 + 0.5 * approach.v * decision + check.stoppingDistance(0.5 * approach.v);
   EXPECT_LT(approach.truth(Eigen::Vector2d(stop_x, 5.0)), settings.alpha);
+}
+
+// Stopping short: a car plan at 1.5 m/s along +x whose next move and its stop are safe but
+// which reaches known danger 3 m on (one reading of 40 at x = 6.5 under a prior of s_f² = 25,
+// prior r_β = 7: r_β > α = 10 within about 2.2 m of it). The whole-plan check refuses it for its
+// remaining part; cut to stop short of the first point above α, it passes: the next move is the
+// plan's own, the braking is within a_brake, it ends at rest before that point, and on the
+// belief nothing it visits is above α.
+TEST(Supervisor, APlanRefusedForDangerFurtherOnIsFollowedToAStopShortOfIt) {
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{25.0, 1.0, 0.5});
+  gp->addSample(Eigen::Vector2d(6.5, 5.0), 40.0);
+  RiskCostParameters parameters;
+  parameters.alpha = 10.0;
+  parameters.beta = 0.2;
+  const auto belief = std::make_shared<const RiskCost>(gp, parameters);
+  PlanCheckSettings settings;
+  settings.alpha = 10.0;
+  settings.max_speed_mps = 1.5;
+  const PlanCheck check(openWorld(), car(), settings, belief);
+  const std::vector<ReferenceSample> plan =
+      carPlan(1.5, [](double) { return 0.0; }, [](double) { return 0.0; });
+  const RobotState now{0.0, plan.front().q, plan.front().q_dot};
+  const double decision = 0.3;
+  const PlanVerdict refused = check.check(plan, now.t, decision);
+  ASSERT_EQ(refused.failed, PlanTest::kRiskRemaining) << refused.reason;
+  ASSERT_TRUE(std::isfinite(refused.failed_at_s));
+  const Eigen::Vector2d fail_point = sampleReference(plan, refused.failed_at_s).q.head<2>();
+  EXPECT_GT(belief->risk(fail_point), settings.alpha);
+
+  const double a = settings.brake_deceleration_mps2;
+  const std::vector<ReferenceSample> cut =
+      stopShortReference(plan, now, refused.failed_at_s, a, settings.risk_spacing_m);
+  ASSERT_GE(cut.size(), 2u);
+  const PlanVerdict verdict = check.check(cut, now.t, decision);
+  EXPECT_TRUE(verdict.accepted) << verdict.reason;
+  // The next move is the plan's own.
+  for (double t = 0.0; t <= decision + 1e-9; t += 0.05) {
+    EXPECT_NEAR((sampleReference(cut, t).q - sampleReference(plan, t).q).norm(), 0.0, 1e-9)
+        << "t = " << t;
+  }
+  // At rest, at least the margin short of the point above α, braking within a_brake.
+  EXPECT_NEAR(cut.back().q_dot.norm(), 0.0, 1e-12);
+  EXPECT_LE(cut.back().q[0], fail_point.x() - settings.risk_spacing_m + 1e-9);
+  EXPECT_GT(cut.back().q[0], now.q[0] + 1.0);  // and it still goes somewhere
+  for (std::size_t k = 1; k < cut.size(); ++k) {
+    const double drop = cut[k - 1].q_dot.head<2>().norm() - cut[k].q_dot.head<2>().norm();
+    EXPECT_LE(drop, a * (cut[k].t - cut[k - 1].t) + 1e-9) << "at t = " << cut[k].t;
+  }
+  for (double t = cut.front().t; t <= cut.back().t; t += 0.02) {
+    EXPECT_LE(belief->risk(sampleReference(cut, t).q.head<2>()), settings.alpha) << "t = " << t;
+  }
+  // Where even braking from the robot's state passes the point, there is nothing to follow.
+  const RobotState late{2.0, sampleReference(plan, 2.0).q, sampleReference(plan, 2.0).q_dot};
+  EXPECT_TRUE(stopShortReference(plan, late, refused.failed_at_s, a, settings.risk_spacing_m).empty());
 }
 
 // The belief of one reading z at `at` under the prior of the shipped point scenarios

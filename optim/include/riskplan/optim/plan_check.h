@@ -29,6 +29,7 @@
 // planner's internal representation.
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -92,6 +93,10 @@ struct PlanVerdict {
   Eigen::Vector2d max_risk_point = Eigen::Vector2d::Zero();
   double min_clearance_m = 0.0;       // dense check
   double execution_end_s = 0.0;       // where the execution span ends (time of the stopping point)
+  // Time of the plan point that failed the kinematics test or the bound on r_β (kKinematics,
+  // kRiskExecution by risk, kRiskRemaining); NaN otherwise (also for the evidence rule). The
+  // supervisor may stop a plan short of it (docs/math.md#plan-check, "Stopping short").
+  double failed_at_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Holds copies of the world index and robot; the RiskCost is shared (it reads the live GP).

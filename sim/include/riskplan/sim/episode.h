@@ -182,6 +182,16 @@ using EpisodeProgress = std::function<void(const StepRecord&)>;
 std::vector<ReferenceSample> slowedReference(const std::vector<ReferenceSample>& plan, double t0,
                                              double rate);
 
+// Stopping short (docs/math.md#plan-check): the plan from the robot's state `now` on, cut so
+// that the robot brakes at `deceleration` to rest stop_margin_m (of arc) short of the plan's
+// point at t_fail. It follows the plan unchanged up to the last sample from which braking
+// (v²/2a) still ends there, then brakes along the plan's path. Empty when even braking from
+// `now` passes that point. The supervisor follows it, if it passes the plan check, when a
+// proposal is refused only for a point it reaches later (r_β > α, or a kinematic flaw).
+std::vector<ReferenceSample> stopShortReference(const std::vector<ReferenceSample>& plan,
+                                                const RobotState& now, double t_fail,
+                                                double deceleration, double stop_margin_m);
+
 // The GP is the planner's belief: the planner was built with a RiskCost on the same GP, so
 // the samples added here are what it sees at its next replan. risk_for_metrics evaluates
 // r_β along plans for the records whether or not the planner uses it.
