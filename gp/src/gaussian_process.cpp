@@ -454,6 +454,20 @@ double GaussianProcess::predictMean(const Eigen::Vector2d& x) const {
   return v.dot(weights_);
 }
 
+double GaussianProcess::meanNoiseStddev(const Eigen::Vector2d& x) const {
+  const Eigen::Index n = size();
+  if (n == 0) return 0.0;
+  const GpHyperparameters& h = hyperparameters_;
+  const double inv_l2 = 1.0 / (h.length_scale * h.length_scale);
+  Eigen::VectorXd w(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    w(i) = h.signal_variance * std::exp(-0.5 * inv_l2 * (x - positions_[i]).squaredNorm());
+  }
+  chol_.solveInPlace(w);           // L⁻¹k
+  chol_.transposeSolveInPlace(w);  // K⁻¹k: the weights of μ(x) on the readings
+  return std::sqrt(h.noise_variance) * w.norm();
+}
+
 GpPrediction GaussianProcess::predictWithGradientCovariance(
     const Eigen::Vector2d& x, Eigen::Matrix2d* gradient_covariance) const {
   return posterior(x, true, gradient_covariance);

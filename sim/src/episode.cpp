@@ -24,6 +24,11 @@ double maxPlanRisk(const RiskCost& risk, const std::vector<ReferenceSample>& pla
 
 Eigen::Vector2d position(const RobotState& s) { return s.q.head<2>(); }
 
+// A mean this many noise-only standard deviations above zero is evidence of hazard: the
+// supervisor does not stop short of such a point, it brakes. Measured on the replays that led
+// to the rule: the readings' edge in unread ground sat at 1.3, a source's flank at 4.7 and 7.1.
+constexpr double kNoHazardZScore = 2.0;
+
 }  // namespace
 
 double percentile(std::vector<double> values, double fraction, double if_empty) {
@@ -502,9 +507,18 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
   // Decides what the robot does after the proposal made at state s; fills the record.
   auto decide = [&](StepRecord& r, const RobotState& s, StepStatus previous) {
     const bool moving_on = followsPlan(previous);
-    // When the proposal failed only further on (kRiskRemaining): the time of its first point
-    // above α, short of which the robot may still go.
+    // When the proposal failed only further on (kRiskRemaining) at a point where nothing the
+    // robot read says hazard — its mean within two standard deviations of what the readings'
+    // noise alone puts there, μ ≤ 2·σ_n‖K⁻¹k‖, so r_β > α there comes from the prior's
+    // variance and an extrapolated wiggle (docs/math.md#plan-check, "Stopping short") — the
+    // time of that point, short of which the robot may still go.
     double unsafe_at = std::numeric_limits<double>::quiet_NaN();
+    auto evidenceFree = [&](double t) {
+      if (!check.risk()) return false;
+      const GaussianProcess& belief = check.risk()->gp();
+      const Eigen::Vector2d p = sampleReference(r.update.plan, t).q.head<2>();
+      return belief.predictMean(p) <= kNoHazardZScore * belief.meanNoiseStddev(p);
+    };
     // Stopping short: the proposal, refused only for a point it reaches at t_fail, followed to
     // a stop at a_brake before that point — a plan that passes the whole check — so the robot
     // keeps moving and sensing and the next decision sees what lies there. The belief above α
@@ -553,7 +567,10 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       }
       r.rejected_by = verdict.failed;
       r.rejection = verdict.reason;
-      if (verdict.failed == PlanTest::kRiskRemaining) unsafe_at = verdict.failed_at_s;
+      if (verdict.failed == PlanTest::kRiskRemaining && std::isfinite(verdict.failed_at_s) &&
+          evidenceFree(verdict.failed_at_s)) {
+        unsafe_at = verdict.failed_at_s;
+      }
       // A kinematic flaw further on is the next replan's to smooth: the next move is kept.
       if (verdict.failed == PlanTest::kKinematics && std::isfinite(verdict.failed_at_s) &&
           stopShort(r, s, verdict.failed_at_s, r.rejection)) {

@@ -187,6 +187,41 @@ TEST(GaussianProcess, PosteriorMatchesDenseFormulas) {
   EXPECT_EQ(lean.d_stddev, Eigen::Vector2d::Zero());
 }
 
+// meanNoiseStddev(x) is the spread of μ(x) over the readings' noise alone: readings of a zero
+// field along a line (the supervisor's case, a point ahead of the robot's last reading), drawn
+// 4000 times; the sample standard deviation of μ(x) matches it at points inside, at the end of
+// and beyond the readings, and it is 0 without data.
+TEST(GaussianProcess, MeanNoiseStddevIsTheSpreadOfTheMeanOverNoiseAlone) {
+  const GpHyperparameters h{45.0, 1.0, 0.5};
+  EXPECT_EQ(GaussianProcess(h).meanNoiseStddev(Eigen::Vector2d(1.0, 1.0)), 0.0);
+  std::vector<Eigen::Vector2d> readings;
+  for (int i = 0; i < 8; ++i) readings.emplace_back(1.0 + 0.1 * i, 5.0);
+  const std::vector<Eigen::Vector2d> points{{1.3, 5.0}, {1.7, 5.0}, {2.5, 5.0}, {3.2, 5.2}};
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, std::sqrt(h.noise_variance));
+  std::vector<double> sum(points.size(), 0.0), sum2(points.size(), 0.0);
+  const int draws = 4000;
+  GaussianProcess reference(h);
+  for (const Eigen::Vector2d& x : readings) reference.addSample(x, 0.0);
+  for (int d = 0; d < draws; ++d) {
+    GaussianProcess gp(h);
+    for (const Eigen::Vector2d& x : readings) gp.addSample(x, noise(rng));
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const double mu = gp.predictMean(points[k]);
+      sum[k] += mu;
+      sum2[k] += mu * mu;
+    }
+  }
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const double mean = sum[k] / draws;
+    const double sd = std::sqrt(sum2[k] / draws - mean * mean);
+    const double predicted = reference.meanNoiseStddev(points[k]);
+    EXPECT_GT(predicted, 0.0);
+    // 4000 draws: the sample standard deviation is within about 1.1 % (one σ) of the truth.
+    EXPECT_NEAR(sd, predicted, 0.05 * predicted) << "at x = " << points[k].x();
+  }
+}
+
 TEST(GaussianProcess, GradientsMatchCentralDifferences) {
   const Dataset data = makeDataset(60, 2);
   const GaussianProcess gp = makeGp(data, {400.0, 1.0, 0.5});

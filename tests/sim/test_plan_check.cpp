@@ -480,6 +480,21 @@ TEST(Supervisor, APlanRefusedOnlyFurtherOnDoesNotStopTheCarInUnreadGround) {
   EXPECT_LE(result.metrics.max_true_hazard, s.risk.cost.alpha);
 }
 
+// office_point episode 4 (cvar): the corridor's plan is refused for r_β = 30.7 > α = 30 0.8 m
+// ahead, where the readings already show the source's flank (g = 0.8 at the robot, 1.4 a move
+// later). Stopping short of such a point at full speed let the robot climb to g = 32.9 before
+// the next move's check refused it; the supervisor stops short only of a point whose mean is
+// within two noise-only deviations of zero (the edge of the readings; here it is 4.7), so here
+// it brakes at once and stays under α. Cut at 10 s, 2 s after the approach.
+TEST(Supervisor, APlanRefusedForAFlankTheReadingsShowIsNotFollowedTowardsIt) {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 10 s mission";
+  const Scenario s = campaignEpisode("office_point", 4, 10.0);
+  const EpisodeResult result = runScenario(s);
+  EXPECT_LE(result.metrics.max_true_hazard, s.risk.cost.alpha);
+  EXPECT_TRUE(result.metrics.collision_free);
+  EXPECT_GT(result.metrics.stopped, 0);  // the case: it braked in front of the flank
+}
+
 TEST(Supervisor, ASlowedPlanKeepsItsPathAndShrinksTheNextMoveUntilItPasses) {
   const PlumeApproach approach;
   const std::vector<ReferenceSample> plan = approach.plan();
