@@ -440,32 +440,29 @@ GpPrediction GaussianProcess::predict(const Eigen::Vector2d& x, bool with_gradie
   return posterior(x, with_gradient, nullptr);
 }
 
-double GaussianProcess::predictMean(const Eigen::Vector2d& x) const {
-  // The same k(x) and the same dot product as posterior(), so the same bits.
-  const Eigen::Index n = size();
-  if (n == 0) return 0.0;
+Eigen::VectorXd GaussianProcess::kernelColumn(const Eigen::Vector2d& x) const {
   const GpHyperparameters& h = hyperparameters_;
   const double inv_l2 = 1.0 / (h.length_scale * h.length_scale);
-  Eigen::VectorXd v(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
+  Eigen::VectorXd k(size());
+  for (Eigen::Index i = 0; i < size(); ++i) {
     const Eigen::Vector2d offset = x - positions_[i];
-    v(i) = h.signal_variance * std::exp(-0.5 * inv_l2 * offset.squaredNorm());
+    k(i) = h.signal_variance * std::exp(-0.5 * inv_l2 * offset.squaredNorm());
   }
-  return v.dot(weights_);
+  return k;
+}
+
+double GaussianProcess::predictMean(const Eigen::Vector2d& x) const {
+  // The same k(x) and the same dot product as posterior(), so the same bits.
+  if (size() == 0) return 0.0;
+  return kernelColumn(x).dot(weights_);
 }
 
 double GaussianProcess::meanNoiseStddev(const Eigen::Vector2d& x) const {
-  const Eigen::Index n = size();
-  if (n == 0) return 0.0;
-  const GpHyperparameters& h = hyperparameters_;
-  const double inv_l2 = 1.0 / (h.length_scale * h.length_scale);
-  Eigen::VectorXd w(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    w(i) = h.signal_variance * std::exp(-0.5 * inv_l2 * (x - positions_[i]).squaredNorm());
-  }
+  if (size() == 0) return 0.0;
+  Eigen::VectorXd w = kernelColumn(x);
   chol_.solveInPlace(w);           // L⁻¹k
   chol_.transposeSolveInPlace(w);  // K⁻¹k: the weights of μ(x) on the readings
-  return std::sqrt(h.noise_variance) * w.norm();
+  return std::sqrt(hyperparameters_.noise_variance) * w.norm();
 }
 
 GpPrediction GaussianProcess::predictWithGradientCovariance(

@@ -124,6 +124,8 @@ class GaussianProcess {
  private:
   // Rebuilds L, w and a from scratch for the current samples and hyperparameters (O(n³)).
   void refactor();
+  // k(x) = [s_f² exp(−|x − x_i|²/(2ℓ²))]_i over the readings.
+  Eigen::VectorXd kernelColumn(const Eigen::Vector2d& x) const;
   GpPrediction posterior(const Eigen::Vector2d& x, bool with_gradient,
                          Eigen::Matrix2d* gradient_covariance) const;
   Eigen::Index size() const { return static_cast<Eigen::Index>(positions_.size()); }
