@@ -411,6 +411,10 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     }
   };
 
+  // Near-zero speed: the goal's speed tolerance, also the supervisor's test for a robot at rest.
+  auto atRest = [&](const RobotState& s) {
+    return s.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps;
+  };
   auto atGoal = [&](const RobotState& s) {
     if ((position(s) - settings.goal).norm() > settings.goal_tolerance_m) return false;
     if (s.q.size() == 3 &&
@@ -418,7 +422,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
             settings.goal_heading_tolerance_rad) {
       return false;
     }
-    return s.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps;
+    return atRest(s);
   };
 
   // The supervisor's state: what the robot executes, and how it got there.
@@ -529,7 +533,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     // go on with: false, and the ladder goes on.
     auto stopShort = [&](StepRecord& rec, const RobotState& now, double t_fail,
                          const std::string& why) {
-      if (now.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps) return false;
+      if (atRest(now)) return false;
       std::vector<ReferenceSample> short_plan =
           stopShortReference(rec.update.plan, now, t_fail, check.settings().brake_deceleration_mps2,
                              check.settings().risk_spacing_m);
@@ -608,7 +612,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     r.update.note = r.rejection.empty() ? repaired.note : r.rejection + "; " + repaired.note;
     // No repair avoids the point above α the proposal reaches later on: stop short of it.
     if (std::isfinite(unsafe_at) && stopShort(r, s, unsafe_at, r.update.note)) return;
-    const bool at_rest = s.q_dot.head<2>().norm() <= settings.goal_speed_tolerance_mps;
+    const bool at_rest = atRest(s);
     // The robot got here moving (on a plan, or braking from an earlier stop): a retreat goes
     // back from here.
     const bool came_moving = moving_on || previous == StepStatus::kStopped;
@@ -648,9 +652,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     std::size_t reached = retreat_from;
     executing = retreatReference(result.executed, retreat_from, s, sup.retreat_step_m,
                                  sup.retreat_speed_mps, &reached);
-    for (std::size_t k = 1; k < executing.size(); ++k) {
-      retreated_m += (executing[k].q.head<2>() - executing[k - 1].q.head<2>()).norm();
-    }
+    retreated_m += travelled(executing);
     retreat_from = reached;
     r.status = StepStatus::kRetreating;
   };
