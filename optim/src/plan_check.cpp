@@ -49,6 +49,14 @@ double forecastBias(const GaussianProcess& gp, int window) {
   return counted == 0 ? 0.0 : std::max(0.0, sum / counted);
 }
 
+}  // namespace
+
+bool evidenceOfHazard(const GaussianProcess& gp, const Eigen::Vector2d& x) {
+  return gp.predictMean(x) > kNoHazardZScore * gp.meanNoiseStddev(x);
+}
+
+namespace {
+
 void requirePositive(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw std::invalid_argument(std::string("PlanCheckSettings.") + name + " = " +
@@ -275,6 +283,13 @@ PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t
         r = std::max(r, risk_reading + forecastRise(at_reading.d_mean.dot(p - xs), at_reading.mean,
                                                     growth_floor));
       }
+    }
+    // Further on, r_β at min(μ, 0) where the readings show no hazard (only a point that would
+    // fail needs the O(n²) test).
+    if (!in_execution && settings_.remaining_needs_evidence && r > settings_.alpha &&
+        !evidenceOfHazard(risk_->gp(), p)) {
+      const GpPrediction at = risk_->gp().predict(p, false);
+      r = risk_->metric().value(std::min(at.mean, 0.0), at.stddev);
     }
     if (r > verdict.max_risk) {
       verdict.max_risk = r;

@@ -24,11 +24,6 @@ double maxPlanRisk(const RiskCost& risk, const std::vector<ReferenceSample>& pla
 
 Eigen::Vector2d position(const RobotState& s) { return s.q.head<2>(); }
 
-// A mean this many noise-only standard deviations above zero is evidence of hazard: the
-// supervisor does not stop short of such a point, it brakes. Measured on the replays that led
-// to the rule: the readings' edge in unread ground sat at 1.3, a source's flank at 4.7 and 7.1.
-constexpr double kNoHazardZScore = 2.0;
-
 }  // namespace
 
 double percentile(std::vector<double> values, double fraction, double if_empty) {
@@ -437,23 +432,61 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
   double best_route_t = start.t;
   double following_since = start.t;
 
+  // Stopping short (docs/math.md#plan-check, "Stopping short"): a plan refused only for a
+  // kinematic flaw it reaches later — the next replan's to smooth — cut to brake at a_brake to
+  // rest one check spacing short of that point, so the robot keeps moving and sensing on the
+  // plan's own route. Empty when the plan is refused for anything else, when the cut fails the
+  // whole check or travels less than explore_min_m, and for a robot at rest (its plans start
+  // at its own speed, so the cut's next move creeps).
+  auto cutShortOfFlaw = [&](const std::vector<ReferenceSample>& plan, const RobotState& s,
+                            const PlanVerdict& verdict) -> std::vector<ReferenceSample> {
+    if (atRest(s) || verdict.failed != PlanTest::kKinematics || !std::isfinite(verdict.failed_at_s)) {
+      return {};
+    }
+    std::vector<ReferenceSample> cut =
+        stopShortReference(plan, s, verdict.failed_at_s, check.settings().brake_deceleration_mps2,
+                           check.settings().risk_spacing_m);
+    if (cut.size() < 2 || travelled(cut) < sup.explore_min_m ||
+        !check.check(cut, s.t, s.t + sup.decision_period_s).accepted) {
+      return {};
+    }
+    return cut;
+  };
+  // A candidate of the planner's repairs and routes may be followed when it passes the plan
+  // check, or when its cut short of a kinematic flaw further on does: the repairs' first
+  // initialisation is the plan being followed, re-timed, and a slip of 0.37 rad against the
+  // limit's 0.35 three seconds ahead used to hand the repair to a bent line round the other
+  // side of the obstacle (car_small episode 4).
   auto acceptor = [&](const RobotState& s) {
-    return [&check, s, &sup](const std::vector<ReferenceSample>& plan) {
-      return check.check(plan, s.t, s.t + sup.decision_period_s).accepted;
+    return [&check, s, &sup, &cutShortOfFlaw](const std::vector<ReferenceSample>& plan) {
+      const PlanVerdict verdict = check.check(plan, s.t, s.t + sup.decision_period_s);
+      if (verdict.accepted) return true;
+      return !cutShortOfFlaw(plan, s, verdict).empty();
     };
   };
 
-  // The robot follows a fresh plan (repaired or exploring) that passed the plan check at s.
+  // The robot follows a fresh plan (repaired, routed or exploring) that passed the plan check
+  // at s, or, refused only further on, its cut short of that flaw. false: neither passes (the
+  // plan is not followed).
   auto follow = [&](StepRecord& r, const RobotState& s, std::vector<ReferenceSample> plan,
                     StepStatus status) {
-    r.executed_plan_risk =
-        check.check(plan, s.t, s.t + sup.decision_period_s).max_risk_execution;
+    PlanVerdict verdict = check.check(plan, s.t, s.t + sup.decision_period_s);
+    if (!verdict.accepted) {
+      std::vector<ReferenceSample> cut = cutShortOfFlaw(plan, s, verdict);
+      if (cut.empty()) return false;
+      r.update.note += (r.update.note.empty() ? "" : "; ") + verdict.reason + "; stops short at " +
+                       formatPoint(cut.back().q.head<2>());
+      plan = std::move(cut);
+      verdict = check.check(plan, s.t, s.t + sup.decision_period_s);
+    }
+    r.executed_plan_risk = verdict.max_risk_execution;
     r.update.plan = std::move(plan);
     r.update.replanned = true;
     r.status = status;
     executing = r.update.plan;
     hold_count = 0;
     retreated_m = 0.0;
+    return true;
   };
 
   // The route optimised by the planner from s at speed_mps (≤ 0: nominal); followed with
@@ -466,8 +499,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     r.update.solver_iterations += routed.solver_iterations;
     r.update.note += "; " + routed.note;
     if (!routed.plan_usable || routed.plan.empty()) return false;
-    follow(r, s, std::move(routed.plan), status);
-    return true;
+    return follow(r, s, std::move(routed.plan), status);
   };
 
   // At rest (or retreating) and nothing passes: the belief's own route to the goal, or a
@@ -511,39 +543,13 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
   // Decides what the robot does after the proposal made at state s; fills the record.
   auto decide = [&](StepRecord& r, const RobotState& s, StepStatus previous) {
     const bool moving_on = followsPlan(previous);
-    // When the proposal failed only further on (kRiskRemaining) at a point where nothing the
-    // robot read says hazard — its mean within two standard deviations of what the readings'
-    // noise alone puts there, μ ≤ 2·σ_n‖K⁻¹k‖, so r_β > α there comes from the prior's
-    // variance and an extrapolated wiggle (docs/math.md#plan-check, "Stopping short") — the
-    // time of that point, short of which the robot may still go.
-    double unsafe_at = std::numeric_limits<double>::quiet_NaN();
-    auto evidenceFree = [&](double t) {
-      if (!check.risk()) return false;
-      const GaussianProcess& belief = check.risk()->gp();
-      const Eigen::Vector2d p = sampleReference(r.update.plan, t).q.head<2>();
-      return belief.predictMean(p) <= kNoHazardZScore * belief.meanNoiseStddev(p);
-    };
-    // Stopping short: the proposal, refused only for a point it reaches at t_fail, followed to
-    // a stop at a_brake before that point — a plan that passes the whole check — so the robot
-    // keeps moving and sensing and the next decision sees what lies there. The belief above α
-    // that far ahead is often the edge of the readings, a kinematic flaw there the next
-    // replan's to smooth (docs/math.md#plan-check, "Stopping short"). A stop that leaves less
-    // than explore_min_m to travel is no progress, and a robot at rest (its plans start at
-    // its own speed, so their next move creeps) has the ladder's hold, route and retreat to
-    // go on with: false, and the ladder goes on.
-    auto stopShort = [&](StepRecord& rec, const RobotState& now, double t_fail,
-                         const std::string& why) {
-      if (atRest(now)) return false;
-      std::vector<ReferenceSample> short_plan =
-          stopShortReference(rec.update.plan, now, t_fail, check.settings().brake_deceleration_mps2,
-                             check.settings().risk_spacing_m);
-      if (short_plan.size() < 2 || travelled(short_plan) < sup.explore_min_m ||
-          !check.check(short_plan, now.t, now.t + sup.decision_period_s).accepted) {
-        return false;
-      }
-      rec.update.note = why + "; stops short at " + formatPoint(short_plan.back().q.head<2>());
-      follow(rec, now, std::move(short_plan), StepStatus::kRepaired);
-      return true;
+    // Stopping short of a flaw further on (cutShortOfFlaw): the proposal's own route, the next
+    // move the plan's own. false: no cut passes, and the ladder goes on.
+    auto stopShort = [&](StepRecord& rec, const RobotState& now, const PlanVerdict& verdict) {
+      std::vector<ReferenceSample> cut = cutShortOfFlaw(rec.update.plan, now, verdict);
+      if (cut.empty()) return false;
+      rec.update.note = verdict.reason + "; stops short at " + formatPoint(cut.back().q.head<2>());
+      return follow(rec, now, std::move(cut), StepStatus::kRepaired);
     };
     // The planner's own proof that the mission cannot go on (cautious mode, at rest).
     auto endsMission = [&](const PlanUpdate& u) {
@@ -571,15 +577,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
       }
       r.rejected_by = verdict.failed;
       r.rejection = verdict.reason;
-      if (verdict.failed == PlanTest::kRiskRemaining && std::isfinite(verdict.failed_at_s) &&
-          evidenceFree(verdict.failed_at_s)) {
-        unsafe_at = verdict.failed_at_s;
-      }
       // A kinematic flaw further on is the next replan's to smooth: the next move is kept.
-      if (verdict.failed == PlanTest::kKinematics && std::isfinite(verdict.failed_at_s) &&
-          stopShort(r, s, verdict.failed_at_s, r.rejection)) {
-        return;
-      }
+      if (stopShort(r, s, verdict)) return;
       // Slower on the same path before any repair: the execution span shrinks with the speed
       // (v·T + v²/2a), so a next move refused at full speed may pass at a fraction of it.
       if (sup.slow_down && (verdict.failed == PlanTest::kRiskExecution ||
@@ -606,12 +605,9 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     if (endsMission(repaired)) return;
     if (repaired.plan_usable && !repaired.plan.empty()) {
       r.update.note = repaired.note;
-      follow(r, s, std::move(repaired.plan), StepStatus::kRepaired);
-      return;
+      if (follow(r, s, std::move(repaired.plan), StepStatus::kRepaired)) return;
     }
     r.update.note = r.rejection.empty() ? repaired.note : r.rejection + "; " + repaired.note;
-    // No repair avoids the point above α the proposal reaches later on: stop short of it.
-    if (std::isfinite(unsafe_at) && stopShort(r, s, unsafe_at, r.update.note)) return;
     const bool at_rest = atRest(s);
     // The robot got here moving (on a plan, or braking from an earlier stop): a retreat goes
     // back from here.

@@ -111,16 +111,17 @@ TEST(CautiousMode, PriorDrawnHazardsStayUnderAlphaAtTheRiskLevel) {
   EXPECT_GE(cautious.goals, static_cast<int>(0.9 * episodes));
 }
 
-// car_small episode 12, as the shipped optimistic mode runs it (its prior, s_f² = 45, puts the
+// junction_car episode 7, as the shipped optimistic mode runs it (its prior, s_f² = 45, puts the
 // prior risk 9.39 just under α = 10, so unexplored space counts as safe), meets a source's flank
 // faster than it can brake and reaches g = 10.3 > α. In cautious mode with a prior that makes
-// unexplored space unsafe (s_f² = 400) the car stops where it can no longer certify progress
-// and ends with the verdict, under α and collision-free. (Episode 5 served until the safety
-// monitor and stopping on evidence: it now stays under α in optimistic mode too.)
+// unexplored space unsafe (s_f² = 400) the car keeps inside what it can certify and reaches its
+// goal under α, collision-free. (car_small episodes 5 and 12 served until the safety monitor,
+// stopping on evidence and the evidence rule for the rest of the plan: optimistic mode now
+// stays under α there too.)
 TEST(CautiousMode, OptimisticExceedsAlphaWhereCautiousStaysUnder) {
-  const CampaignConfig config = shippedCampaign("car_small");
+  const CampaignConfig config = shippedCampaign("junction_car");
   Scenario optimistic =
-      variantScenario(config, episodeScenario(config, 12), variantIndex(config, "cvar"));
+      variantScenario(config, episodeScenario(config, 7), variantIndex(config, "cvar"));
   ASSERT_FALSE(optimistic.risk.cautious);
   const EpisodeResult o = runScenario(optimistic);
   EXPECT_GT(o.metrics.max_true_hazard, optimistic.risk.cost.alpha);

@@ -92,6 +92,76 @@ TEST(PlanCheck, RejectsAPlanIntoKnownDangerByTheBelief) {
   EXPECT_TRUE(near.check(carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3).accepted);
 }
 
+// Evidence further on: thirteen readings along y = 5 up to the plan's start at x = 1, flat but
+// for the last three, and a car plan at 0.8 m/s on along +x. The GP's mean extrapolates the
+// last readings past the data, and with the car campaigns' prior (s_f² = 45, r_β^prior = 9.39
+// under α = 10) r_β rises above α about 2–3 m on, beyond the next move and its stop.
+RiskCost edgeOfReadings(double signal_variance, double z1, double z2, double z3) {
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{signal_variance, 1.0, 0.5});
+  for (int i = 0; i < 10; ++i) gp->addSample(Eigen::Vector2d(-0.2 + 0.1 * i, 5.0), 0.0);
+  gp->addSample(Eigen::Vector2d(0.8, 5.0), z1);
+  gp->addSample(Eigen::Vector2d(0.9, 5.0), z2);
+  gp->addSample(Eigen::Vector2d(1.0, 5.0), z3);
+  RiskCostParameters p;
+  p.alpha = 10.0;
+  p.beta = 0.2;
+  return RiskCost(gp, p);
+}
+
+double maxRiskAlong(const RiskCost& belief, const std::vector<ReferenceSample>& plan, double from_t,
+                    bool* with_evidence) {
+  double worst = 0.0;
+  *with_evidence = false;
+  for (double t = from_t; t <= plan.back().t; t += 0.02) {
+    const Eigen::Vector2d x = sampleReference(plan, t).q.head<2>();
+    if (belief.risk(x) > 10.0 && evidenceOfHazard(belief.gp(), x)) *with_evidence = true;
+    worst = std::max(worst, belief.risk(x));
+  }
+  return worst;
+}
+
+// Readings that are noise about zero (−0.5, 0.3, 1.0: the mean stays within 1.3 of its
+// noise-only spread): r_β > α further on comes from the prior's variance and the wiggle, and
+// the plan is not refused for it — unless the check is told to hold r_β itself to α. Readings
+// that rise (1.0, 1.5, 2.0: the mean 2.1–3.7 spreads above zero) refuse it either way, and so does a prior above α
+// (s_f² = 64, r_β^prior = 11.2), whose unexplored ground is unsafe by the belief.
+TEST(PlanCheck, TheRestOfThePlanIsRefusedForHazardTheReadingsShowNotForANoiseWiggle) {
+  const std::vector<ReferenceSample> plan =
+      carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; });
+  PlanCheckSettings settings;
+  settings.alpha = 10.0;
+  settings.max_speed_mps = 1.5;
+  PlanCheckSettings raw = settings;
+  raw.remaining_needs_evidence = false;
+  auto verdicts = [&](const RiskCost& belief) {
+    const auto shared = std::make_shared<const RiskCost>(belief);
+    return std::make_pair(PlanCheck(openWorld(), car(), settings, shared).check(plan, 0.0, 0.3),
+                          PlanCheck(openWorld(), car(), raw, shared).check(plan, 0.0, 0.3));
+  };
+  bool evidence = false;
+
+  const RiskCost wiggle = edgeOfReadings(45.0, -0.5, 0.3, 1.0);
+  const double wiggle_peak = maxRiskAlong(wiggle, plan, 1.0, &evidence);
+  ASSERT_GT(wiggle_peak, 10.0);
+  ASSERT_FALSE(evidence);
+  const auto [wiggle_verdict, wiggle_raw] = verdicts(wiggle);
+  EXPECT_TRUE(wiggle_verdict.accepted) << wiggle_verdict.reason;
+  EXPECT_EQ(wiggle_raw.failed, PlanTest::kRiskRemaining) << wiggle_raw.reason;
+  EXPECT_LE(wiggle_verdict.max_risk_execution, 10.0);
+
+  const RiskCost rise = edgeOfReadings(45.0, 1.0, 1.5, 2.0);
+  ASSERT_GT(maxRiskAlong(rise, plan, 1.0, &evidence), 10.0);
+  ASSERT_TRUE(evidence);
+  const auto [rise_verdict, rise_raw] = verdicts(rise);
+  EXPECT_EQ(rise_verdict.failed, PlanTest::kRiskRemaining) << rise_verdict.reason;
+  EXPECT_EQ(rise_raw.failed, PlanTest::kRiskRemaining);
+
+  const RiskCost cautious = edgeOfReadings(64.0, 0.0, 0.0, 0.0);
+  ASSERT_GT(maxRiskAlong(cautious, plan, 1.0, &evidence), 10.0);
+  ASSERT_FALSE(evidence);
+  EXPECT_EQ(verdicts(cautious).first.failed, PlanTest::kRiskRemaining);
+}
+
 // The safety monitor's check: only the belief over the execution span, which is all a new
 // reading can change about a plan that passed the full check. Known danger (readings of 40)
 // from x = 5 on, a car plan at 0.8 m/s from x = 1 that also leaves the world at its end.
@@ -377,14 +447,15 @@ TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLo
   EXPECT_GT(max_y, 8.4);
 }
 
-// detour_car episode 11 (cvar): the car's accepted move ran into a plume whose rise the readings
-// on the way showed, but the supervisor only looked again at the move's end, 0.45 m on, when
-// braking could no longer stop short of α (true max g 12.2). The safety monitor re-checks at
-// every reading, ends the move there and the car brakes in time (9.5). Cut at 9 s, 2 s after
-// the rise.
+// office_car episode 6 (cvar): the car's accepted move ran into a plume whose rise the readings
+// on the way showed, but the supervisor only looked again at the move's end, when braking could
+// no longer stop short of α (true max g 11.1). The safety monitor re-checks at every reading,
+// ends the move there and the car brakes in time (5.0). Cut at 12 s. (detour_car episode 11
+// served until the rest of the plan needed evidence to refuse it: its car now stays under α
+// without the monitor.)
 TEST(Supervisor, TheSafetyMonitorBrakesAtTheReadingThatShowsTheRise) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "two car missions";
-  Scenario s = campaignEpisode("detour_car", 11, 9.0);
+  Scenario s = campaignEpisode("office_car", 6, 12.0);
   s.risk.stop_evidence = 0.0;  // the monitor alone (stop_evidence slows this car enough itself)
   const EpisodeResult without = runWithMonitor(s, false);
   const EpisodeResult with = runWithMonitor(s, true);
@@ -395,17 +466,16 @@ TEST(Supervisor, TheSafetyMonitorBrakesAtTheReadingThatShowsTheRise) {
   EXPECT_TRUE(with.metrics.collision_free);
 }
 
-// office_car episode 9 (cvar): in front of the source, 6 s into the mission, nothing passes and
-// the car stops from about 1 m/s; the braking takes longer than one decision period. (Episode 1
-// showed it first; since a plan refused only further on stops short, its car no longer brakes
-// there.) The supervisor used to decide "hold" at the next decision with the car still moving:
-// a reference at rest, which the tracker
-// followed by stopping at once, far harder than robot.max_deceleration — a stop the robot
-// cannot make, and one that ended short of where the real brake would have taken it. Now it
-// brakes on; the speed falls no faster than a_brake and every hold or retreat starts at rest.
+// office_car episode 0 (cvar): in the corridor nothing passes and the car stops; the
+// braking takes longer than one decision period. (Episodes 1 and 9 showed it first; their cars
+// no longer brake there.) The supervisor used to decide "hold" at the next decision with the
+// car still moving: a reference at rest, which the tracker followed by stopping at once, far
+// harder than robot.max_deceleration — a stop the robot cannot make, and one that ended short
+// of where the real brake would have taken it. Now it brakes on; the speed falls no faster
+// than a_brake and every hold or retreat starts at rest.
 TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
-  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 7 s car mission";
-  const Scenario s = campaignEpisode("office_car", 9, 7.0);
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "an 8 s car mission";
+  const Scenario s = campaignEpisode("office_car", 0, 8.0);
   const EpisodeResult result = runScenario(s);
   const double a_brake = s.robot.max_deceleration_mps2;
   int braking_on = 0;  // decisions that continue a stop begun earlier
@@ -435,16 +505,24 @@ TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
   EXPECT_TRUE(result.metrics.collision_free);
 }
 
-// office_car episode 0 (cvar): refused plans stop the car 2 m from its start and it retreats
-// all the way back. At the start nothing is left of the executed path to back over, and the
-// retreat used to hand the car a zero-length reference at every decision — "retreating" on the
-// spot for 27 decisions (8.6 s) until the stall rule fired. Now the retreat ends there and the
-// supervisor goes on (the belief's route). Cut at 12 s, which the old loop spent standing;
-// skipped under the sanitizers (repairs of 0.2-0.5 s each decision).
+// office_car episode 11 (cvar), with the rest of the plan held to r_β itself
+// (PlanCheckSettings::remaining_needs_evidence false, as before that rule): refused plans stop
+// the car in the corridor and it retreats all the way back to its start. At the start nothing
+// is left of the executed path to back over, and the retreat used to hand the car a
+// zero-length reference at every decision — "retreating" on the spot (27 decisions, 8.6 s, in
+// episode 0 of the loop before) until the stall rule fired. Now the retreat ends there and the
+// supervisor goes on (the belief's route). Cut at 14 s; skipped under the sanitizers (repairs
+// of 0.2-0.5 s each decision).
 TEST(Supervisor, ARetreatThatReachesTheStartEndsInsteadOfStandingStill) {
-  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 12 s car mission";
-  const Scenario s = campaignEpisode("office_car", 0, 12.0);
-  const EpisodeResult result = runScenario(s);
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 14 s car mission";
+  const Scenario s = campaignEpisode("office_car", 11, 14.0);
+  ScenarioSetup setup = setupScenario(s);
+  PlanCheckSettings raw = setup.check->settings();
+  raw.remaining_needs_evidence = false;
+  setup.check = std::make_shared<const PlanCheck>(setup.world, setup.robot, raw, setup.check->risk());
+  const EpisodeResult result = runEpisode(*setup.world, setup.robot, setup.hazard, setup.start,
+                                          setup.episode, setup.gp, *setup.risk,
+                                          s.risk.cost.alpha, *setup.planner, *setup.check);
   int retreating = 0;
   int standing = 0;
   for (std::size_t k = 1; k < result.steps.size(); ++k) {
@@ -463,18 +541,20 @@ TEST(Supervisor, ARetreatThatReachesTheStartEndsInsteadOfStandingStill) {
 // office_car episode 0 (cvar): 2 m from the start, the corridor's plan was refused for a point
 // 1.5 m ahead where r_β = 10.006 > α = 10 — the edge of the readings, where noise around g = 0
 // nudged the mean up under a prior risk of 9.39 — and no repair passed, so the car braked,
-// held and retreated to its start (at 7 s it stood at x = 1.9). Now it follows the proposal to
-// a stop short of that point, keeps reading, and the point moves on with the readings: by 7 s
-// it is more than 3 m down the corridor, under α on the truth.
-TEST(Supervisor, APlanRefusedOnlyFurtherOnDoesNotStopTheCarInUnreadGround) {
+// held and retreated to its start (at 7 s it stood at x = 1.9). The rest of the plan is now
+// refused only for a mean the readings vouch for (docs/math.md#plan-check, "Evidence further
+// on"): the car never stops, and by 7 s it is more than 3 m down the corridor, under α on the
+// truth.
+TEST(Supervisor, APlanIsNotRefusedForTheEdgeOfTheReadingsInUnreadGround) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 7 s car mission";
   const Scenario s = campaignEpisode("office_car", 0, 7.0);
   const EpisodeResult result = runScenario(s);
-  int stopped_short = 0;
   for (const StepRecord& step : result.steps) {
-    stopped_short += step.update.note.find("stops short") != std::string::npos;
+    EXPECT_NE(step.rejected_by, PlanTest::kRiskRemaining) << "step " << step.step << ": "
+                                                           << step.rejection;
+    EXPECT_TRUE(followsPlan(step.status)) << "step " << step.step << ": " << toString(step.status)
+                                          << " (" << step.update.note << ")";
   }
-  EXPECT_GT(stopped_short, 0);
   EXPECT_GT(result.executed.back().q[0] - s.start.position.x(), 3.0);
   EXPECT_TRUE(result.metrics.collision_free);
   EXPECT_LE(result.metrics.max_true_hazard, s.risk.cost.alpha);
@@ -483,9 +563,10 @@ TEST(Supervisor, APlanRefusedOnlyFurtherOnDoesNotStopTheCarInUnreadGround) {
 // office_point episode 4 (cvar): the corridor's plan is refused for r_β = 30.7 > α = 30 0.8 m
 // ahead, where the readings already show the source's flank (g = 0.8 at the robot, 1.4 a move
 // later). Stopping short of such a point at full speed let the robot climb to g = 32.9 before
-// the next move's check refused it; the supervisor stops short only of a point whose mean is
-// within two noise-only deviations of zero (the edge of the readings; here it is 4.7), so here
-// it brakes at once and stays under α. Cut at 10 s, 2 s after the approach.
+// the next move's check refused it. Its mean sits 4.7 noise-only deviations above zero —
+// evidence, so the rest of the plan is refused for it (docs/math.md#plan-check, "Evidence
+// further on") — and the robot brakes at once and stays under α. Cut at 10 s, 2 s after the
+// approach.
 TEST(Supervisor, APlanRefusedForAFlankTheReadingsShowIsNotFollowedTowardsIt) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 10 s mission";
   const Scenario s = campaignEpisode("office_point", 4, 10.0);
@@ -528,13 +609,14 @@ TEST(Supervisor, ASlowedPlanKeepsItsPathAndShrinksTheNextMoveUntilItPasses) {
   EXPECT_LT(approach.truth(Eigen::Vector2d(stop_x, 5.0)), settings.alpha);
 }
 
-// Stopping short: a car plan at 1.5 m/s along +x whose next move and its stop are safe but
-// which reaches known danger 3 m on (one reading of 40 at x = 6.5 under a prior of s_f² = 25,
-// prior r_β = 7: r_β > α = 10 within about 2.2 m of it). The whole-plan check refuses it for its
-// remaining part; cut to stop short of the first point above α, it passes: the next move is the
-// plan's own, the braking is within a_brake, it ends at rest before that point, and on the
-// belief nothing it visits is above α.
-TEST(Supervisor, APlanRefusedForDangerFurtherOnIsFollowedToAStopShortOfIt) {
+// The cut short of a point further on (stopShortReference; the supervisor cuts short of a
+// kinematic flaw, a point above α is the easiest to place): a car plan at 1.5 m/s along +x
+// whose next move and its stop are safe but which reaches known danger 3 m on (one reading of
+// 40 at x = 6.5 under a prior of s_f² = 25, prior r_β = 7: r_β > α = 10 within about 2.2 m of
+// it). The whole-plan check refuses it for its remaining part; cut to stop short of the first
+// point above α, it passes: the next move is the plan's own, the braking is within a_brake,
+// it ends at rest before that point, and on the belief nothing it visits is above α.
+TEST(Supervisor, APlanCutShortOfAPointFurtherOnKeepsItsNextMoveAndStopsBeforeIt) {
   auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{25.0, 1.0, 0.5});
   gp->addSample(Eigen::Vector2d(6.5, 5.0), 40.0);
   RiskCostParameters parameters;

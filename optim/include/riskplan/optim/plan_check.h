@@ -25,6 +25,9 @@
 //      growth_forecast_floor > 0 the rise grows exponentially with the measured log-slope.
 //      With stop_evidence > 0 the span's end, where the robot would halt, also needs posterior
 //      σ ≤ stop_evidence·s_f: readings, not the prior alone, must vouch for it.
+//      Beyond the execution span (remaining_needs_evidence) a mean within the readings' noise
+//      of zero counts as zero: the rest of the plan is refused for the prior's variance or for
+//      hazard the readings show, not for an extrapolated noise wiggle.
 // Every test is on the dense time-stamped reference the robot would track, not on the
 // planner's internal representation.
 
@@ -77,7 +80,22 @@ struct PlanCheckSettings {
   // sooner of t_decision and the time the plan has travelled this far from t_now; the stopping
   // distance is added from there. 0 = the move runs to t_decision (a loop without the monitor).
   double reaction_distance_m = 0.0;
+  // Evidence for the rest of the plan: beyond the execution span a point is refused only for a
+  // mean the readings vouch for. Where μ ≤ kNoHazardZScore·σ_n‖K⁻¹k‖ (within two standard
+  // deviations of what the readings' noise alone puts there) r_β is taken at min(μ, 0): the
+  // prior's variance still counts (so a prior above α still refuses unexplored ground), an
+  // extrapolated noise wiggle does not (docs/math.md#plan-check, "Evidence further on").
+  // false: r_β itself along the whole plan.
+  bool remaining_needs_evidence = true;
 };
+
+// A mean this many noise-only standard deviations above zero, μ > z·σ_n‖K⁻¹k‖, is evidence of
+// hazard. Measured on the replays that led to the rule: the readings' edge in unread ground sat
+// at 1.3, a source's flank the readings already showed at 4.7 and 7.1.
+inline constexpr double kNoHazardZScore = 2.0;
+
+// Whether the belief's mean at x is evidence of hazard by that rule.
+bool evidenceOfHazard(const GaussianProcess& gp, const Eigen::Vector2d& x);
 
 enum class PlanTest { kNone, kMalformed, kCollision, kKinematics, kRiskExecution, kRiskRemaining };
 
