@@ -270,7 +270,8 @@ PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t
   const double risk_reading = risk_->metric().value(at_reading.mean, at_reading.stddev) + bias;
   const double growth_floor = settings_.growth_forecast_floor * settings_.alpha;
   auto test = [&](const Eigen::Vector2d& p, double t) -> bool {
-    double r = risk_->risk(p);
+    const GpPrediction at = risk_->gp().predict(p, false);  // RiskCost::risk's prediction
+    double r = risk_->metric().value(at.mean, at.stddev);
     if (in_execution) r += bias;
     if (in_execution && settings_.extrapolate_slope) {
       // r̂ = r_β(x₀) + rise(max(0, ∇μ·u)(|p − x₀| + lag)), u = (p − x₀)/|p − x₀|, the rise
@@ -288,7 +289,6 @@ PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t
     // fail needs the O(n²) test).
     if (!in_execution && settings_.remaining_needs_evidence && r > settings_.alpha &&
         !evidenceOfHazard(risk_->gp(), p)) {
-      const GpPrediction at = risk_->gp().predict(p, false);
       r = risk_->metric().value(std::min(at.mean, 0.0), at.stddev);
     }
     if (r > verdict.max_risk) {

@@ -84,7 +84,7 @@ class GaussianProcess {
 
   // The spread μ(x) would have from the readings' noise alone, σ_n·‖K⁻¹k(x)‖ (μ = k(x)ᵀK⁻¹z
   // is linear in z): how far from zero the mean may stray where the field is zero
-  // (docs/math.md#plan-check, "Stopping short"). Two triangular solves, O(n²); 0 without data.
+  // (docs/math.md#plan-check, "Evidence further on"). Two triangular solves, O(n²); 0 without data.
   double meanNoiseStddev(const Eigen::Vector2d& x) const;
 
   // predict(x, true) and gradientCovariance(x) in one pass: three vector triangular solves

@@ -113,7 +113,8 @@ struct PlanVerdict {
   double execution_end_s = 0.0;       // where the execution span ends (time of the stopping point)
   // Time of the plan point that failed the kinematics test or the bound on r_β (kKinematics,
   // kRiskExecution by risk, kRiskRemaining); NaN otherwise (also for the evidence rule). The
-  // supervisor may stop a plan short of it (docs/math.md#plan-check, "Stopping short").
+  // supervisor stops a plan short of a kinematic flaw there (docs/math.md#plan-check,
+  // "Stopping short").
   double failed_at_s = std::numeric_limits<double>::quiet_NaN();
 };
 

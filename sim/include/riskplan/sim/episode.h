@@ -187,7 +187,7 @@ std::vector<ReferenceSample> slowedReference(const std::vector<ReferenceSample>&
 // point at t_fail. It follows the plan unchanged up to the last sample from which braking
 // (v²/2a) still ends there, then brakes along the plan's path. Empty when even braking from
 // `now` passes that point. The supervisor follows it, if it passes the plan check, when a
-// proposal is refused only for a point it reaches later (r_β > α, or a kinematic flaw).
+// proposal or a repair's candidate is refused only for a kinematic flaw it reaches later.
 std::vector<ReferenceSample> stopShortReference(const std::vector<ReferenceSample>& plan,
                                                 const RobotState& now, double t_fail,
                                                 double deceleration, double stop_margin_m);
