@@ -12,6 +12,12 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
 
+// Equal positions and, for the car, headings equal modulo 2π (a plan may end on another branch).
+bool sameConfiguration(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  if (a.size() != b.size() || (a.head<2>() - b.head<2>()).norm() > 0.0) return false;
+  return a.size() < 3 || std::abs(std::remainder(a[2] - b[2], kTwoPi)) < 1e-12;
+}
+
 }  // namespace
 
 IncrementalGpmp2Planner::IncrementalGpmp2Planner(std::shared_ptr<const World> world,
@@ -107,7 +113,7 @@ PlanUpdate IncrementalGpmp2Planner::start(const RobotState& state) {
   }());
   last_result_ = optimizer_.optimize(initial, 1);
   plan_ = last_result_.trajectory;
-  if (last_result_.solver.solution_usable) extendIfLate(state, nullptr);
+  if (last_result_.solver.solution_usable) retimeIfOffPace(state, nullptr);
   const DenseCheck check = checkRemaining(plan_);
 
   PlanUpdate update;
@@ -154,7 +160,9 @@ Trajectory IncrementalGpmp2Planner::retimed(const RobotState& state,
                                             std::vector<Eigen::VectorXd> waypoints) const {
   const double dt = intervalDuration();
   waypoints.insert(waypoints.begin(), state.q);
-  if (waypoints.size() < 2 || (waypoints.back() - goal_q_).norm() > 0.0) waypoints.push_back(goal_q_);
+  if (waypoints.size() < 2 || !sameConfiguration(waypoints.back(), goal_q_)) {
+    waypoints.push_back(goal_q_);
+  }
   double length = 0.0;
   for (std::size_t i = 1; i < waypoints.size(); ++i) {
     length += (waypoints[i].head<2>() - waypoints[i - 1].head<2>()).norm();
@@ -172,7 +180,7 @@ void IncrementalGpmp2Planner::adopt(const RobotState& state, OptimizationResult 
   current_ = 0;
 }
 
-void IncrementalGpmp2Planner::extendIfLate(const RobotState& state, PlanUpdate* update) {
+void IncrementalGpmp2Planner::retimeIfOffPace(const RobotState& state, PlanUpdate* update) {
   const double speed = nominalSpeed();
   if (!(settings_.nominal_speed_mps > 0.0) || !(speed > 0.0)) return;
   const int remaining = plan_.numIntervals() - current_;
@@ -183,7 +191,12 @@ void IncrementalGpmp2Planner::extendIfLate(const RobotState& state, PlanUpdate* 
     length += (dense.q(i).head<2>() - dense.q(i - 1).head<2>()).norm();
   }
   const double time_left = remaining * plan_.dt();
-  if (length <= settings_.extend_ratio * speed * time_left) return;
+  // Late: L > extend_ratio·v·T_rem. Slow: L < slow_ratio·v·T_rem with at least slow_slack_s
+  // more than L/v left (docs/math.md#plan-check, "Flexible arrival").
+  const bool late = length > settings_.extend_ratio * speed * time_left;
+  const bool slow = length < settings_.slow_ratio * speed * time_left &&
+                    time_left - length / speed >= settings_.slow_slack_s;
+  if (!late && !slow) return;
   const double budget_left = budgetLeft();
   if (!(budget_left > 0.0)) return;
   OptimizationResult result =
@@ -362,7 +375,7 @@ PlanUpdate IncrementalGpmp2Planner::update(const RobotState& state) {
   if (result.solver.solution_usable && check.collision_free) {
     plan_ = result.trajectory;
     last_result_ = std::move(result);
-    extendIfLate(state, &update);
+    retimeIfOffPace(state, &update);
   } else {
     // Keep the last good plan, with the executed state written in so the held part is true.
     update.note = result.solver.solution_usable

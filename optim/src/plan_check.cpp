@@ -118,6 +118,11 @@ PlanCheck::PlanCheck(std::shared_ptr<const World> world, RobotModel robot,
       risk_(std::move(risk)),
       checker_(*world_) {
   if (!std::isfinite(settings_.alpha)) throw std::invalid_argument("PlanCheckSettings.alpha must be finite");
+  if (!(settings_.execution_margin >= 0.0) || !std::isfinite(settings_.execution_margin)) {
+    throw std::invalid_argument("PlanCheckSettings.execution_margin = " +
+                                formatNumber(settings_.execution_margin) +
+                                " must be finite and non-negative");
+  }
   requirePositive(settings_.risk_spacing_m, "risk_spacing_m");
   if (!(settings_.growth_forecast_floor >= 0.0 && settings_.growth_forecast_floor <= 1.0)) {
     throw std::invalid_argument("PlanCheckSettings.growth_forecast_floor = " +
@@ -256,7 +261,8 @@ PlanVerdict PlanCheck::run(const std::vector<ReferenceSample>& plan_in, double t
   const GpPrediction here = risk_->gp().predict(x0, settings_.extrapolate_slope);
   const double bias = forecastBias(risk_->gp(), settings_.forecast_bias_window);
   const double risk_here = risk_->metric().value(here.mean, here.stddev) + bias;
-  const double execution_bound = std::max(settings_.alpha, risk_here);
+  // α − δ on the execution span (execution_margin), or r_β at the robot where it stands higher.
+  const double execution_bound = std::max(settings_.alpha - settings_.execution_margin, risk_here);
   verdict.max_risk = risk_here;
   verdict.max_risk_execution = risk_here;
   verdict.max_risk_point = position(plan.front());

@@ -106,6 +106,9 @@ Trajectory straightLineTrajectory(const Eigen::VectorXd& start_q, const Eigen::V
       qdot[2] = 0.0;
     }
   }
+  // The goal's heading on the branch the line arrives on: a wound start would otherwise end
+  // with a spin of 2πk in the last interval.
+  if (d == 3 && num_intervals > 1) trajectory.q(num_intervals)[2] = unwrapNear(goal_q[2], heading);
   return trajectory;
 }
 
@@ -158,6 +161,10 @@ Trajectory polylineTrajectory(const std::vector<Eigen::VectorXd>& waypoints, int
       q[2] = segment_length > 0.0 ? unwrapNear(std::atan2(dir.y(), dir.x()), previous) : previous;
       qdot[2] = 0.0;
     }
+  }
+  if (d == 3 && num_intervals > 1) {  // the goal's heading on the branch the path arrives on
+    trajectory.q(num_intervals)[2] =
+        unwrapNear(waypoints.back()[2], trajectory.q(num_intervals - 1)[2]);
   }
   return trajectory;
 }

@@ -1,16 +1,19 @@
 #include "window_problem.h"
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 
 #include "riskplan/factors/gp_prior_factor.h"
+#include "riskplan/factors/interpolated_cost.h"
 #include "riskplan/factors/interpolated_obstacle_factor.h"
 #include "riskplan/factors/interpolated_risk_factor.h"
 #include "riskplan/factors/nonholonomic_factor.h"
 #include "riskplan/factors/obstacle_factor.h"
 #include "riskplan/factors/risk_factor.h"
 #include "riskplan/factors/velocity_limit_factor.h"
+#include "riskplan/factors/yaw_rate_limit_factor.h"
 #include "riskplan/optim/cost_term.h"
 
 namespace riskplan::window_problem {
@@ -112,6 +115,21 @@ WindowTerms WindowBuilder<D>::build(Trajectory& trajectory, int first_free,
             new InterpolatedRiskFactor<D>(risk_cost, settings.risk_sigma, dt, tau, batch, slot),
             x_i, x_next);
       }
+      if constexpr (D == 3) {
+        if (settings.kinematics_at_interpolated_points) {
+          add(kNonholonomic,
+              new InterpolatedCost(
+                  std::make_unique<NonholonomicFactor>(settings.nonholonomic_sigma), D, dt, tau),
+              x_i, x_next);
+          if (settings.max_turn_rate_radps) {
+            add(kVelocity,
+                new InterpolatedCost(std::make_unique<YawRateLimitFactor>(
+                                         *settings.max_turn_rate_radps, settings.turn_rate_sigma),
+                                     D, dt, tau),
+                x_i, x_next);
+          }
+        }
+      }
     }
   }
   for (int i = first_free; i < n; ++i) {
@@ -125,6 +143,10 @@ WindowTerms WindowBuilder<D>::build(Trajectory& trajectory, int first_free,
     }
     if constexpr (D == 3) {  // d = 3 is the car (ObstacleFactor<3> checks the robot)
       add(kNonholonomic, new NonholonomicFactor(settings.nonholonomic_sigma), x);
+      if (settings.max_turn_rate_radps) {
+        add(kVelocity,
+            new YawRateLimitFactor(*settings.max_turn_rate_radps, settings.turn_rate_sigma), x);
+      }
     }
     if (settings.max_speed_mps) {
       add(kVelocity, new VelocityLimitFactor<D>(*settings.max_speed_mps, settings.speed_sigma),

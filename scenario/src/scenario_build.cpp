@@ -54,6 +54,11 @@ double cautiousMargin(const Scenario& s) {
   return std::min(metric.coefficient() * std::sqrt(s.sensor.noise_variance), 0.05 * s.risk.cost.alpha);
 }
 
+double executionMargin(const Scenario& s) {
+  const RiskMetric metric(s.risk.cost.metric, s.risk.cost.beta);
+  return metric.coefficient() * std::sqrt(s.sensor.noise_variance);
+}
+
 World buildWorld(const Scenario& scenario) {
   const ScenarioWorld& w = scenario.world;
   OccupancyGrid grid = scenario.map.grid;

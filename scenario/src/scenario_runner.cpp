@@ -145,8 +145,14 @@ OptimizerSettings optimizerSettings(const Scenario& s, int configuration_dim) {
   o.use_risk = true;
   o.risk_sigma = s.risk.sigma;
   o.nonholonomic_sigma = p.nonholonomic_sigma;
+  // The speed hinge at max_speed, else (optimistic mode) at the nominal speed: without it a
+  // plan making up for lost time ran a car into a steep flank at 1.3× its nominal speed, and
+  // the supervisor's stops and slow-downs cost more time than the rush won (docs/results.md).
+  // Cautious mode moves inside its certified set at the pace its own planner sets.
   o.max_speed_mps = s.robot.max_speed_mps;
+  if (!o.max_speed_mps && !s.risk.cautious) o.max_speed_mps = nominalSpeed(s);
   o.speed_sigma = p.velocity_sigma;
+  if (configuration_dim == 3) o.max_turn_rate_radps = s.robot.max_turn_rate_radps;
   o.linear_solver = p.linear_solver;
   o.max_iterations = p.max_iterations;
   return o;
@@ -182,6 +188,8 @@ PlanCheckSettings planCheckSettings(const Scenario& s) {
   c.forecast_bias_window = s.risk.forecast_bias_window;
   c.growth_forecast_floor = s.risk.growth_forecast_floor;
   c.stop_evidence = s.risk.stop_evidence;
+  // Cautious mode plans inside its certified set, which has its own margin (cautiousMargin).
+  c.execution_margin = s.risk.cautious ? 0.0 : executionMargin(s);
   // The closed loop's safety monitor re-checks at every reading (SupervisorSettings), except in
   // cautious mode, which runs without it (setupScenario).
   c.reaction_distance_m = s.risk.cautious ? 0.0 : s.sensor.spacing;

@@ -1,4 +1,4 @@
-// NonholonomicFactor and VelocityLimitFactor.
+// NonholonomicFactor, VelocityLimitFactor and YawRateLimitFactor.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/sized_cost_function.h>
@@ -11,6 +11,7 @@
 #include "factor_test_utils.h"
 #include "riskplan/factors/nonholonomic_factor.h"
 #include "riskplan/factors/velocity_limit_factor.h"
+#include "riskplan/factors/yaw_rate_limit_factor.h"
 
 namespace riskplan {
 namespace {
@@ -39,6 +40,16 @@ struct VelocityLimitFunctor {
   template <typename T>
   bool operator()(const T* x, T* r) const {
     r[0] = VelocityLimitFactor<D>::excessSpeed(x, max_speed, inv_sigma);
+    return true;
+  }
+};
+
+struct YawRateLimitFunctor {
+  double max_rate;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = YawRateLimitFactor::excessTurnRate(x, max_rate, inv_sigma);
     return true;
   }
 };
@@ -130,6 +141,31 @@ TEST(VelocityLimitFactor, JacobiansMatchNumericAndAutodiff) {
   }
   EXPECT_THROW(VelocityLimitFactor<2>(0.0, 0.1), std::invalid_argument);
   EXPECT_THROW(VelocityLimitFactor<2>(1.0, -0.1), std::invalid_argument);
+}
+
+TEST(YawRateLimitFactor, HingeAboveTheLimitOnlyEitherWay) {
+  const YawRateLimitFactor factor(3.0, 0.1);
+  const double left[6] = {0.0, 0.0, 0.5, 0.3, 0.1, 3.5};
+  const double right[6] = {0.0, 0.0, 0.5, 0.3, 0.1, -4.0};
+  const double within[6] = {0.0, 0.0, 0.5, 5.0, 5.0, -2.9};  // speed is not limited here
+  EXPECT_NEAR(evaluate(factor, {left}).residuals[0], (3.5 - 3.0) / 0.1, kTolerance);
+  EXPECT_NEAR(evaluate(factor, {right}).residuals[0], (4.0 - 3.0) / 0.1, kTolerance);
+  const testing::Evaluation e = evaluate(factor, {within});
+  EXPECT_EQ(e.residuals[0], 0.0);
+  for (double j : e.jacobians[0]) EXPECT_EQ(j, 0.0);
+}
+
+TEST(YawRateLimitFactor, JacobiansMatchNumericAndAutodiff) {
+  const YawRateLimitFactor factor(2.0, 0.05);
+  ceres::AutoDiffCostFunction<YawRateLimitFunctor, 1, 6> twin(
+      new YawRateLimitFunctor{2.0, 1.0 / 0.05});
+  for (double rate : {-3.0, -2.0 - 1e-3, -1.0, 0.0, 1.5, 2.0 + 1e-3, 6.0}) {
+    const double x[6] = {1.0, 2.0, kPi - 1e-3, 0.4, -0.2, rate};
+    EXPECT_TRUE(jacobiansMatchNumeric(factor, {x})) << rate;
+    testing::expectSameEvaluation(factor, twin, {x}, kTwinTolerance);
+  }
+  EXPECT_THROW(YawRateLimitFactor(0.0, 0.1), std::invalid_argument);
+  EXPECT_THROW(YawRateLimitFactor(3.0, 0.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -4,12 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/core/occupancy_grid.h"
 #include "riskplan/gp/risk_cost.h"
 #include "riskplan/optim/igpmp2_planner.h"
+#include "riskplan/optim/trajectory.h"
 
 namespace riskplan {
 namespace {
@@ -197,6 +200,91 @@ TEST(IncrementalPlanner, RejectsAGoalOfTheWrongDimension) {
                                        RobotModel(RobotType::kCar, {BodySphere{0.2, {0, 0}}}),
                                        referenceSettings(), nullptr, Eigen::Vector2d(9, 9)),
                std::invalid_argument);
+}
+
+// Flexible arrival both ways: a plan slower than slow_ratio × the nominal speed (with time to
+// spare) is re-timed over fewer intervals, so a horizon lengthened for a detour the optimiser
+// then dropped does not leave the robot crawling.
+TEST(IncrementalPlanner, ASlowPlanIsRetimedAtTheNominalSpeed) {
+  const RobotModel point(RobotType::kPoint, {BodySphere{0.2, {0, 0}}});
+  const RobotState start{0.0, Eigen::Vector2d(1, 1), Eigen::Vector2d::Zero()};
+  const Eigen::Vector2d goal(3, 1);  // 2 m in 10 s: 0.2 m/s
+  IncrementalPlannerSettings settings = referenceSettings();
+  settings.nominal_speed_mps = 0.8;
+  IncrementalGpmp2Planner retiming(centralObstacleWorld(), point, settings, nullptr, goal);
+  ASSERT_TRUE(retiming.start(start).plan_usable);
+  const double nominal_time = 2.0 / 0.8;
+  EXPECT_GE(retiming.trajectory().totalTime(), nominal_time);
+  EXPECT_LE(retiming.trajectory().totalTime(), nominal_time + 2.0 * retiming.trajectory().dt());
+
+  settings.slow_ratio = 0.0;  // only lateness re-times
+  IncrementalGpmp2Planner keeping(centralObstacleWorld(), point, settings, nullptr, goal);
+  ASSERT_TRUE(keeping.start(start).plan_usable);
+  EXPECT_NEAR(keeping.trajectory().totalTime(), 10.0, 1e-9);
+}
+
+// A car whose heading has wound up by −2π (it turned a full circle on the way) plans to a goal
+// heading 0 on its own branch: no spin of 2π anywhere on the plan, not even in the last
+// interval, and the plan passes under the turn-rate check's view (|Δθ| per interval small).
+TEST(IncrementalPlanner, AWoundHeadingIsNotUnwoundByASpin) {
+  const double two_pi = 6.283185307179586;
+  const RobotModel car(RobotType::kCar, {BodySphere{0.2, {0, 0}}});
+  IncrementalPlannerSettings settings = referenceSettings();
+  settings.nominal_speed_mps = 0.5;
+  IncrementalGpmp2Planner planner(centralObstacleWorld(), car, settings, nullptr,
+                                  Eigen::Vector3d(4, 1, 0));
+  const RobotState start{0.0, Eigen::Vector3d(1, 1, 0.1 - two_pi), Eigen::Vector3d::Zero()};
+  ASSERT_TRUE(planner.start(start).plan_usable);
+  const Trajectory dense = densify(planner.trajectory(), 4);
+  double max_step = 0.0;
+  for (int i = 0; i <= dense.numIntervals(); ++i) {
+    EXPECT_LT(std::abs(dense.q(i)[2] - (0.1 - two_pi)), 1.0) << i;
+    if (i > 0) max_step = std::max(max_step, std::abs(dense.q(i)[2] - dense.q(i - 1)[2]));
+  }
+  EXPECT_LT(max_step, 0.1);
+}
+
+// Largest slip angle atan2(|v_lat|, |v_lon|) on the plan at 20 points per interval, where the
+// speed is at least 0.1 m/s (the plan check's rule).
+double maxDenseSlip(const Trajectory& plan) {
+  const Trajectory dense = densify(plan, 19);
+  double worst = 0.0;
+  for (int i = 0; i <= dense.numIntervals(); ++i) {
+    const Eigen::VectorXd x = dense.x(i);
+    if (std::hypot(x[3], x[4]) < 0.1) continue;
+    const double lateral = x[4] * std::cos(x[2]) - x[3] * std::sin(x[2]);
+    const double longitudinal = x[3] * std::cos(x[2]) + x[4] * std::sin(x[2]);
+    worst = std::max(worst, std::atan2(std::abs(lateral), std::abs(longitudinal)));
+  }
+  return worst;
+}
+
+// The car's nonholonomic residual at the interpolation points too: a car moving at 0.6 m/s
+// with its heading 0.3–1.4 rad off the line to its goal plans a turn whose dense reference
+// (what the plan check tests and the tracker follows) moves along the heading; at the support
+// states alone the interpolation between them slips by up to 0.08 rad here.
+TEST(IncrementalPlanner, ACarPlanMovesAlongItsHeadingBetweenSupportStatesToo) {
+  const RobotModel car(RobotType::kCar, {BodySphere{0.2, {0, 0}}});
+  for (bool interpolated : {true, false}) {
+    double worst = 0.0;
+    for (double heading : {0.3, 0.6, 1.0, 1.4}) {
+      IncrementalPlannerSettings settings = referenceSettings();
+      settings.optimizer.kinematics_at_interpolated_points = interpolated;
+      settings.optimizer.num_intervals = 20;
+      settings.optimizer.total_time_s = 6.0;
+      IncrementalGpmp2Planner planner(centralObstacleWorld(), car, settings, nullptr,
+                                      Eigen::Vector3d(3, 1, 0));
+      const RobotState start{0.0, Eigen::Vector3d(1, 1, heading),
+                             Eigen::Vector3d(0.6 * std::cos(heading), 0.6 * std::sin(heading), 0)};
+      ASSERT_TRUE(planner.start(start).plan_usable);
+      worst = std::max(worst, maxDenseSlip(planner.trajectory()));
+    }
+    if (interpolated) {
+      EXPECT_LT(worst, 0.01);
+    } else {
+      EXPECT_GT(worst, 0.03);  // the contrast: the case still shows what the residuals fix
+    }
+  }
 }
 
 }  // namespace

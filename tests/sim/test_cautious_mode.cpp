@@ -111,17 +111,17 @@ TEST(CautiousMode, PriorDrawnHazardsStayUnderAlphaAtTheRiskLevel) {
   EXPECT_GE(cautious.goals, static_cast<int>(0.9 * episodes));
 }
 
-// junction_car episode 7, as the shipped optimistic mode runs it (its prior, s_f² = 45, puts the
-// prior risk 9.39 just under α = 10, so unexplored space counts as safe), meets a source's flank
-// faster than it can brake and reaches g = 10.3 > α. In cautious mode with a prior that makes
-// unexplored space unsafe (s_f² = 400) the car keeps inside what it can certify and reaches its
-// goal under α, collision-free. (car_small episodes 5 and 12 served until the safety monitor,
-// stopping on evidence and the evidence rule for the rest of the plan: optimistic mode now
-// stays under α there too.)
+// point_small episode 6, as the shipped optimistic mode runs it (its prior puts unexplored space
+// just under α, so it counts as safe), meets a source's flank faster than it can brake and
+// reaches g = 33.6 > α = 30. In cautious mode with a prior that makes unexplored space unsafe
+// (s_f² = 400) the robot keeps inside what it can certify and reaches its goal under α (27.3),
+// collision-free. (car_small episodes 5 and 12, then junction_car episode 7, served until the
+// optimistic loop's own safeguards — the safety monitor, stopping on evidence, the evidence rule
+// for the rest of the plan, the execution margin — kept it under α there too.)
 TEST(CautiousMode, OptimisticExceedsAlphaWhereCautiousStaysUnder) {
-  const CampaignConfig config = shippedCampaign("junction_car");
+  const CampaignConfig config = shippedCampaign("point_small");
   Scenario optimistic =
-      variantScenario(config, episodeScenario(config, 7), variantIndex(config, "cvar"));
+      variantScenario(config, episodeScenario(config, 6), variantIndex(config, "cvar"));
   ASSERT_FALSE(optimistic.risk.cautious);
   const EpisodeResult o = runScenario(optimistic);
   EXPECT_GT(o.metrics.max_true_hazard, optimistic.risk.cost.alpha);
@@ -134,7 +134,7 @@ TEST(CautiousMode, OptimisticExceedsAlphaWhereCautiousStaysUnder) {
   EXPECT_LE(c.metrics.max_true_hazard, cautious.risk.cost.alpha);
   EXPECT_TRUE(c.metrics.collision_free);
   EXPECT_TRUE(c.metrics.goal_reached || c.metrics.infeasible) << c.metrics.verdict;
-  // Every plan the car followed ended at rest (inside the certified set of its step, which the
+  // Every plan the robot followed ended at rest (inside the certified set of its step, which the
   // plan check held the whole plan to).
   for (const StepRecord& step : c.steps) {
     if (!followsPlan(step.status)) continue;

@@ -92,6 +92,39 @@ TEST(PlanCheck, RejectsAPlanIntoKnownDangerByTheBelief) {
   EXPECT_TRUE(near.check(carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; }), 0.0, 0.3).accepted);
 }
 
+// Execution margin: readings of 0 up to the car at x = 1 and of 8.8 from 0.2 m ahead to 1.5 m,
+// inside the next move and its stop. r_β there is under α = 10 but within one reading's noise
+// of it (c_β σ_n = 0.99): held to α the move passes, held to α − δ it is refused for the
+// execution span. The forecasts are off here, so only the margin decides.
+TEST(PlanCheck, TheExecutionMarginRefusesAMoveWithinOneReadingsNoiseOfAlpha) {
+  auto gp = std::make_shared<GaussianProcess>(GpHyperparameters{45.0, 1.0, 0.5});
+  for (int i = 0; i <= 10; ++i) gp->addSample(Eigen::Vector2d(0.1 * i, 5.0), 0.0);
+  for (int i = 0; i <= 13; ++i) gp->addSample(Eigen::Vector2d(1.2 + 0.1 * i, 5.0), 8.8);
+  RiskCostParameters p;
+  p.alpha = 10.0;
+  p.beta = 0.2;
+  auto risk = std::make_shared<const RiskCost>(gp, p);
+  double patch = 0.0;  // max r_β over the next move and its stop
+  for (double x = 1.0; x <= 1.8; x += 0.01) patch = std::max(patch, risk->risk(Eigen::Vector2d(x, 5.0)));
+  const double delta = risk->metric().value(0.0, std::sqrt(0.5));
+  ASSERT_GT(patch, 10.0 - delta);
+  ASSERT_LT(patch, 10.0);
+  PlanCheckSettings settings;
+  settings.alpha = 10.0;
+  settings.risk_whole_plan = false;
+  settings.extrapolate_slope = false;
+  const auto plan = carPlan(0.8, [](double) { return 0.0; }, [](double) { return 0.0; });
+  const PlanVerdict at_alpha = PlanCheck(openWorld(), car(), settings, risk).check(plan, 0.0, 0.3);
+  EXPECT_TRUE(at_alpha.accepted) << at_alpha.reason;
+  settings.execution_margin = delta;
+  const PlanVerdict with_margin =
+      PlanCheck(openWorld(), car(), settings, risk).check(plan, 0.0, 0.3);
+  EXPECT_FALSE(with_margin.accepted);
+  EXPECT_EQ(with_margin.failed, PlanTest::kRiskExecution) << with_margin.reason;
+  settings.execution_margin = -1.0;
+  EXPECT_THROW(PlanCheck(openWorld(), car(), settings, risk), std::invalid_argument);
+}
+
 // Evidence further on: thirteen readings along y = 5 up to the plan's start at x = 1, flat but
 // for the last three, and a car plan at 0.8 m/s on along +x. The GP's mean extrapolates the
 // last readings past the data, and with the car campaigns' prior (s_f² = 45, r_β^prior = 9.39
@@ -233,7 +266,10 @@ struct PlumeApproach {
 // under-states the level it stands at. Swept over where it turns and how fast: with the bias
 // every move whose braking point is above α on the truth is refused, and the robot still moves
 // where the truth stays well under α. (Here the slope forecast alone already refuses the
-// unsafe moves; the episodes below are where it did not.)
+// unsafe moves. point_small episode 30 was a closed-loop case where it did not, 32.1 without
+// the bias; since the execution margin and the speed hinge at the nominal speed, none of
+// point_small episodes 0–43 or office_point 0–19 exceeds α without the bias and not with it,
+// monitor and stopping on evidence off as that test ran them.)
 TEST(PlanCheck, WithTheForecastBiasMovesAlongASlopeStaySafeAndPossible) {
   const RobotModel point(RobotType::kPoint, {BodySphere{0.2, Eigen::Vector2d::Zero()}});
   const Eigen::Vector2d centre(6.0, 5.0);
@@ -400,28 +436,6 @@ EpisodeResult runWithMonitor(const Scenario& s, bool monitor) {
                     *setup.risk, s.risk.cost.alpha, *setup.planner, *setup.check);
 }
 
-// point_small episode 30 (cvar) rides the α contour above α on the truth without the forecast
-// bias (32.1 when found; episodes 34, 40 and 55 did before the supervisor stopped plans short
-// of later danger and followed the belief's route before retreating); with it the robot stays
-// under α. Cut at 20 s of mission time to keep the suite short; skipped under the sanitizers
-// (5-10x slower; the same code runs in the shorter tests).
-TEST(Supervisor, TheForecastBiasKeepsAContourRidingEpisodeUnderAlpha) {
-  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "two 20 s episodes";
-  const CampaignConfig config =
-      loadCampaign(std::string(RISKPLAN_SOURCE_DIR) + "/data/campaigns/point_small.yaml");
-  Scenario s = variantScenario(config, episodeScenario(config, 30), 0);
-  s.mission_time_limit_s = 20.0;
-  // The bias alone: stopping on evidence and the safety monitor keep this robot under α too.
-  s.risk.stop_evidence = 0.0;
-  ASSERT_EQ(s.risk.forecast_bias_window, 10);
-  const EpisodeResult with_bias = runWithMonitor(s, false);
-  EXPECT_LE(with_bias.metrics.max_true_hazard, s.risk.cost.alpha);
-  EXPECT_TRUE(with_bias.metrics.collision_free);
-  s.risk.forecast_bias_window = 0;
-  const EpisodeResult without = runWithMonitor(s, false);
-  EXPECT_GT(without.metrics.max_true_hazard, s.risk.cost.alpha);  // the gap the bias closes
-}
-
 // office_point episode 3 (cvar): the direct corridor crosses the source, the robot brakes in
 // front of it and retreats to its start, and no local repair finds the loop by the north
 // corridor. The belief still has a route to the goal under α, so the supervisor follows it
@@ -447,15 +461,15 @@ TEST(Supervisor, WhenTheRetreatIsExhaustedTheRobotTakesTheBeliefsRouteRoundTheLo
   EXPECT_GT(max_y, 8.4);
 }
 
-// office_car episode 6 (cvar): the car's accepted move ran into a plume whose rise the readings
+// office_car episode 0 (cvar): the car's accepted move ran into a plume whose rise the readings
 // on the way showed, but the supervisor only looked again at the move's end, when braking could
-// no longer stop short of α (true max g 11.1). The safety monitor re-checks at every reading,
-// ends the move there and the car brakes in time (5.0). Cut at 12 s. (detour_car episode 11
-// served until the rest of the plan needed evidence to refuse it: its car now stays under α
-// without the monitor.)
+// no longer stop short of α (true max g 10.1). The safety monitor re-checks at every reading,
+// ends the move there and the car brakes in time (7.7). Cut at 12 s. (detour_car episode 11 and
+// office_car episode 6 served until the rest of the plan needed evidence to refuse it and the
+// execution span got its margin: their cars now stay under α without the monitor.)
 TEST(Supervisor, TheSafetyMonitorBrakesAtTheReadingThatShowsTheRise) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "two car missions";
-  Scenario s = campaignEpisode("office_car", 6, 12.0);
+  Scenario s = campaignEpisode("office_car", 0, 12.0);
   s.risk.stop_evidence = 0.0;  // the monitor alone (stop_evidence slows this car enough itself)
   const EpisodeResult without = runWithMonitor(s, false);
   const EpisodeResult with = runWithMonitor(s, true);
@@ -505,17 +519,18 @@ TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
   EXPECT_TRUE(result.metrics.collision_free);
 }
 
-// office_car episode 11 (cvar), with the rest of the plan held to r_β itself
+// detour_car episode 7 (cvar), with the rest of the plan held to r_β itself
 // (PlanCheckSettings::remaining_needs_evidence false, as before that rule): refused plans stop
 // the car in the corridor and it retreats all the way back to its start. At the start nothing
 // is left of the executed path to back over, and the retreat used to hand the car a
 // zero-length reference at every decision — "retreating" on the spot (27 decisions, 8.6 s, in
 // episode 0 of the loop before) until the stall rule fired. Now the retreat ends there and the
-// supervisor goes on (the belief's route). Cut at 14 s; skipped under the sanitizers (repairs
-// of 0.2-0.5 s each decision).
+// supervisor goes on (the belief's route). Cut at 20 s; skipped under the sanitizers (repairs
+// of 0.2-0.5 s each decision). (office_car episode 11 served until plans kept their kinematics
+// between support states: no office car retreats now.)
 TEST(Supervisor, ARetreatThatReachesTheStartEndsInsteadOfStandingStill) {
-  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 14 s car mission";
-  const Scenario s = campaignEpisode("office_car", 11, 14.0);
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 20 s car mission";
+  const Scenario s = campaignEpisode("detour_car", 7, 20.0);
   ScenarioSetup setup = setupScenario(s);
   PlanCheckSettings raw = setup.check->settings();
   raw.remaining_needs_evidence = false;
@@ -543,11 +558,12 @@ TEST(Supervisor, ARetreatThatReachesTheStartEndsInsteadOfStandingStill) {
 // nudged the mean up under a prior risk of 9.39 — and no repair passed, so the car braked,
 // held and retreated to its start (at 7 s it stood at x = 1.9). The rest of the plan is now
 // refused only for a mean the readings vouch for (docs/math.md#plan-check, "Evidence further
-// on"): the car never stops, and by 7 s it is more than 3 m down the corridor, under α on the
-// truth.
+// on"): the car never stops, and by 5 s it is more than 3 m down the corridor, under α on the
+// truth. (Since plans keep their kinematics between support states and the nominal speed, the
+// car is at the source's flank by 6 s, where the readings do vouch for the refusal.)
 TEST(Supervisor, APlanIsNotRefusedForTheEdgeOfTheReadingsInUnreadGround) {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "a 7 s car mission";
-  const Scenario s = campaignEpisode("office_car", 0, 7.0);
+  const Scenario s = campaignEpisode("office_car", 0, 5.0);
   const EpisodeResult result = runScenario(s);
   for (const StepRecord& step : result.steps) {
     EXPECT_NE(step.rejected_by, PlanTest::kRiskRemaining) << "step " << step.step << ": "

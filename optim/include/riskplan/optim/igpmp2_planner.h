@@ -27,6 +27,12 @@ struct IncrementalPlannerSettings {
   // its nominal speed into a flank it could not brake before); the episode ends at the limit.
   double nominal_speed_mps = 0.0;
   double extend_ratio = 1.15;
+  // ... and when it is slower than slow_ratio × the nominal speed with at least slow_slack_s
+  // to spare, it is re-timed over fewer intervals. Without this a horizon lengthened for a
+  // detour the optimiser then dropped kept its time: a car crawled 6 m in 25 s at 0.24 m/s
+  // against its 0.53 nominal and ran out of mission time.
+  double slow_ratio = 0.8;
+  double slow_slack_s = 2.0;
   int max_interval_ratio = 20;
   // repair(): lateral bends (m, sin profile to the line's left; negative = right) of the
   // straight line from the robot to the goal, tried after the re-timed last plan and the line.
@@ -97,8 +103,8 @@ class IncrementalGpmp2Planner : public OnlinePlanner {
   // Dense check of the remaining plan only (traversed states are history, not a plan).
   DenseCheck checkRemaining(const Trajectory& trajectory) const;
   DenseCheck checkRemainingOf(const Trajectory& trajectory, int from) const;
-  // Flexible arrival: re-times the plan from state when it is late (see settings).
-  void extendIfLate(const RobotState& state, PlanUpdate* update);
+  // Flexible arrival: re-times the plan from state when it is late or slow (see settings).
+  void retimeIfOffPace(const RobotState& state, PlanUpdate* update);
   // A new trajectory from state through the given positions (configurations) to the goal at
   // the nominal speed: x_0 = state, Δ kept, N' = ⌈L/(v Δ)⌉ (capped, see max_interval_ratio).
   Trajectory retimed(const RobotState& state, std::vector<Eigen::VectorXd> waypoints) const;

@@ -25,6 +25,7 @@
 //      growth_forecast_floor > 0 the rise grows exponentially with the measured log-slope.
 //      With stop_evidence > 0 the span's end, where the robot would halt, also needs posterior
 //      σ ≤ stop_evidence·s_f: readings, not the prior alone, must vouch for it.
+//      The execution span's bound is α − execution_margin.
 //      Beyond the execution span (remaining_needs_evidence) a mean within the readings' noise
 //      of zero counts as zero: the rest of the plan is refused for the prior's variance or for
 //      hazard the readings show, not for an extrapolated noise wiggle.
@@ -87,6 +88,11 @@ struct PlanCheckSettings {
   // extrapolated noise wiggle does not (docs/math.md#plan-check, "Evidence further on").
   // false: r_β itself along the whole plan.
   bool remaining_needs_evidence = true;
+  // Execution margin δ (hazard units): the execution span is held to r_β ≤ α − δ (or to r_β at
+  // the robot where that is higher). The scenarios set δ = c_β·σ_n, the risk of one reading's
+  // noise: the belief about the next few decimetres is that uncertain, and on steep flanks the
+  // forecasts lag by about as much (docs/math.md#plan-check, "Execution margin"). 0 = off.
+  double execution_margin = 0.0;
 };
 
 // A mean this many noise-only standard deviations above zero, μ > z·σ_n‖K⁻¹k‖, is evidence of

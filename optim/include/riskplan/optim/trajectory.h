@@ -58,7 +58,8 @@ class Trajectory {
 // q_i = start + (i/N)(goal − start), q̇_i = (goal − start)/T for the interior states, and zero
 // velocity at both ends (the reference problem's rest-to-rest boundary conditions).
 // Car (d = 3): interior θ = heading of the line (the 2π-representative nearest start θ),
-// θ̇ = 0; start and goal θ as given (the line heading is start θ if the positions coincide).
+// θ̇ = 0; start θ as given, goal θ its 2π-representative nearest the line's heading (N > 1; the
+// line heading is start θ if the positions coincide).
 // perpendicular_offset_m bends the interior states by a·sin(π t/T) along the line's left
 // normal (velocities follow the derivative); 0 gives the exact line. It breaks the symmetry
 // of problems whose straight line runs through an obstacle's centre, where the sideways
@@ -71,8 +72,8 @@ Trajectory straightLineTrajectory(const Eigen::VectorXd& start_q, const Eigen::V
 // Constant speed along a polyline of configurations (start, via points..., goal) over
 // total_time_s: the support states are spaced evenly in arc length, interior velocities point
 // along the segment they lie on at speed L/T, both ends are at rest. Car: interior θ = the
-// heading of that segment (unwrapped along the path), θ̇ = 0; start and goal θ as given (via-point θ
-// is ignored). For seeding the optimiser from a coarse path (e.g. a sampling planner's). Throws
+// heading of that segment (unwrapped along the path), θ̇ = 0; start θ as given, goal θ its
+// 2π-representative nearest the last interior heading (N > 1; via-point θ is ignored). For seeding the optimiser from a coarse path (e.g. a sampling planner's). Throws
 // std::invalid_argument for fewer than 2 points, mixed or wrong lengths, N < 1, T ≤ 0.
 Trajectory polylineTrajectory(const std::vector<Eigen::VectorXd>& waypoints, int num_intervals,
                               double total_time_s);

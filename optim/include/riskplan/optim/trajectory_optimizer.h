@@ -57,6 +57,16 @@ struct OptimizerSettings {
   // plan (slip 0.0244 vs 0.0243 rad at dense points, equal prior cost to 4 digits) in 23
   // instead of 67 LM iterations; the stiffer penalty only slows Gauss–Newton down.
   double nonholonomic_sigma = 1e-2;  // σ_nh, m/s
+  // Car only: the turn-rate hinge max(0, |θ̇| − ω_max)/σ_ω at every free support state; no
+  // limit when absent.
+  std::optional<double> max_turn_rate_radps;
+  double turn_rate_sigma = 0.1;  // σ_ω, rad/s
+  // Car only: the nonholonomic and turn-rate residuals also at the interpolation points of
+  // every interval, where the plan check tests them on the dense reference. At the support
+  // states alone the GP interpolation between them slipped: 0.36–0.57 rad off the direction
+  // of travel 0.1 s after the held state, and the check refused such replans (a junction_car
+  // run: 16 refusals, 4 stops, 0 with the residuals here).
+  bool kinematics_at_interpolated_points = true;
 
   // Optional planar speed limit: max(0, |v| − v_max)/σ_v at every free support state.
   std::optional<double> max_speed_mps;

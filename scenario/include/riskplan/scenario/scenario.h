@@ -254,6 +254,9 @@ double priorRisk(const Scenario& scenario);
 // noise leaves at a sensed point, capped so a noisy sensor does not shrink the set to nothing.
 double cautiousResolution(const Scenario& scenario);
 double cautiousMargin(const Scenario& scenario);
+// The plan check's execution margin δ = c_β·σ_n: r_β of one reading's noise alone
+// (PlanCheckSettings::execution_margin).
+double executionMargin(const Scenario& scenario);
 
 // What the file amounts to, for `riskplan validate --explain`: one line each for the world and
 // its grid, every hazard source's peak (its centre moved by orbit_radius at its phase — the
