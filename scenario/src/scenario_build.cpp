@@ -49,14 +49,13 @@ double priorRisk(const Scenario& s) {
 
 double cautiousResolution(const Scenario& s) { return 0.1 * s.gp.hyperparameters.length_scale; }
 
-double cautiousMargin(const Scenario& s) {
-  const RiskMetric metric(s.risk.cost.metric, s.risk.cost.beta);
-  return std::min(metric.coefficient() * std::sqrt(s.sensor.noise_variance), 0.05 * s.risk.cost.alpha);
-}
-
 double executionMargin(const Scenario& s) {
   const RiskMetric metric(s.risk.cost.metric, s.risk.cost.beta);
   return metric.coefficient() * std::sqrt(s.sensor.noise_variance);
+}
+
+double cautiousMargin(const Scenario& s) {
+  return std::min(executionMargin(s), 0.05 * s.risk.cost.alpha);
 }
 
 World buildWorld(const Scenario& scenario) {

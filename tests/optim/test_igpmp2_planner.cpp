@@ -11,6 +11,7 @@
 #include "riskplan/core/collision_checker.h"
 #include "riskplan/core/occupancy_grid.h"
 #include "riskplan/gp/risk_cost.h"
+#include "riskplan/optim/dense_check.h"
 #include "riskplan/optim/igpmp2_planner.h"
 #include "riskplan/optim/trajectory.h"
 
@@ -244,21 +245,6 @@ TEST(IncrementalPlanner, AWoundHeadingIsNotUnwoundByASpin) {
   EXPECT_LT(max_step, 0.1);
 }
 
-// Largest slip angle atan2(|v_lat|, |v_lon|) on the plan at 20 points per interval, where the
-// speed is at least 0.1 m/s (the plan check's rule).
-double maxDenseSlip(const Trajectory& plan) {
-  const Trajectory dense = densify(plan, 19);
-  double worst = 0.0;
-  for (int i = 0; i <= dense.numIntervals(); ++i) {
-    const Eigen::VectorXd x = dense.x(i);
-    if (std::hypot(x[3], x[4]) < 0.1) continue;
-    const double lateral = x[4] * std::cos(x[2]) - x[3] * std::sin(x[2]);
-    const double longitudinal = x[3] * std::cos(x[2]) + x[4] * std::sin(x[2]);
-    worst = std::max(worst, std::atan2(std::abs(lateral), std::abs(longitudinal)));
-  }
-  return worst;
-}
-
 // The car's nonholonomic residual at the interpolation points too: a car moving at 0.6 m/s
 // with its heading 0.3–1.4 rad off the line to its goal plans a turn whose dense reference
 // (what the plan check tests and the tracker follows) moves along the heading; at the support
@@ -277,7 +263,9 @@ TEST(IncrementalPlanner, ACarPlanMovesAlongItsHeadingBetweenSupportStatesToo) {
       const RobotState start{0.0, Eigen::Vector3d(1, 1, heading),
                              Eigen::Vector3d(0.6 * std::cos(heading), 0.6 * std::sin(heading), 0)};
       ASSERT_TRUE(planner.start(start).plan_usable);
-      worst = std::max(worst, maxDenseSlip(planner.trajectory()));
+      // The independent dense check's slip: over dense states moving at ≥ kSlipMinSpeedMps.
+      worst = std::max(worst, evaluatePlan(*centralObstacleWorld(), car, planner.trajectory())
+                                  .max_slip_angle_rad);
     }
     if (interpolated) {
       EXPECT_LT(worst, 0.01);
