@@ -255,7 +255,17 @@ std::vector<ReferenceSample> brakingReference(const std::vector<ReferenceSample>
       r.q = (1.0 - f) * path[segment - 1].q + f * path[segment].q;
       const Eigen::Vector2d tangent = path[segment].q.head<2>() - path[segment - 1].q.head<2>();
       r.q_dot = Eigen::VectorXd::Zero(now.q.size());
-      if (tangent.norm() > 0.0) r.q_dot.head<2>() = speed * tangent.normalized();
+      if (now.q.size() == 3) {
+        // A car brakes along its heading. The first segment runs from the robot to the plan's
+        // next sample, often millimetres ahead and off to the side: its chord points tens of
+        // degrees off the heading and the tracker, which takes the speed along the heading,
+        // would cut it by that cosine at once.
+        Eigen::Vector2d along(std::cos(r.q[2]), std::sin(r.q[2]));
+        if (tangent.dot(along) < 0.0) along = -along;  // braking while reversing
+        r.q_dot.head<2>() = speed * along;
+      } else if (tangent.norm() > 0.0) {
+        r.q_dot.head<2>() = speed * tangent.normalized();
+      }
     }
     out.push_back(std::move(r));
   }
@@ -271,9 +281,19 @@ double travelled(const std::vector<ReferenceSample>& plan) {
   return length;
 }
 
-std::vector<ReferenceSample> holdReference(const RobotState& now, double until) {
+// At rest where the robot stands until `until`. A robot still creeping (at rest by the goal's
+// speed tolerance, not at zero) first brakes along plan at a_brake, which takes at most
+// tolerance/a_brake: a reference at rest at once would stop it faster than it can brake.
+std::vector<ReferenceSample> holdReference(const std::vector<ReferenceSample>& plan,
+                                           const RobotState& now, double until,
+                                           double deceleration) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(now.q.size());
-  return {{now.t, now.q, zero}, {until, now.q, zero}};
+  if (now.q_dot.head<2>().norm() <= 1e-9 || plan.empty()) {
+    return {{now.t, now.q, zero}, {until, now.q, zero}};
+  }
+  std::vector<ReferenceSample> out = brakingReference(plan, now, deceleration);
+  if (out.back().t < until) out.push_back({until, out.back().q, zero});
+  return out;
 }
 
 // Back along the executed states from index `from` for up to distance_m at speed: positions
@@ -627,7 +647,8 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
         (previous != StepStatus::kRetreating)) {
       ++hold_count;
       r.status = StepStatus::kHolding;
-      executing = holdReference(s, s.t + sup.decision_period_s);
+      executing = holdReference(executing.empty() ? r.update.plan : executing, s,
+                                s.t + sup.decision_period_s, check.settings().brake_deceleration_mps2);
       return;
     }
     // The hold is over and the belief still has a route to the goal (a loop the local repairs
