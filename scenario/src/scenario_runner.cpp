@@ -1,5 +1,6 @@
 #include "riskplan/scenario/scenario_runner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -166,13 +167,19 @@ double nominalSpeed(const Scenario& s) {
 
 double alphaPlan(const Scenario& s) {
   if (s.risk.alpha_plan) return *s.risk.alpha_plan;
-  // A tenth of the way from α down to the prior risk of unexplored space: a knee below the
-  // prior would
-  // make all unexplored space cost alike (f > 1, zero gradient) and pull every plan back
-  // onto explored ground; a knee at α leaves no margin to the plan check's bound.
+  // The knee sits below α by max(0.1 g, min(3δ, g − δ)), g = α − prior risk, δ the execution
+  // margin (docs/math.md#plan-check, "Planning threshold"): a knee within δ of α plans along
+  // the contour the plan check refuses to execute on (α − δ), so it goes three margins down
+  // where the gap allows; but it stays a margin above the prior, since a knee below the prior
+  // makes all unexplored space cost alike (f > 1, zero gradient) and pulls every plan back onto
+  // explored ground. A prior within δ of α leaves no room: a tenth of the gap.
   const double alpha = s.risk.cost.alpha;
-  const double prior = priorRisk(s);
-  return prior < alpha ? alpha - kAlphaPlanMarginFraction * (alpha - prior) : alpha;
+  const double gap = alpha - priorRisk(s);
+  if (!(gap > 0.0)) return alpha;
+  const double delta = executionMargin(s);
+  const double margin = std::max(kAlphaPlanMarginFraction * gap,
+                                 std::min(kAlphaPlanExecutionMargins * delta, gap - delta));
+  return alpha - margin;
 }
 
 PlanCheckSettings planCheckSettings(const Scenario& s) {

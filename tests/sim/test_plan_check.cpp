@@ -931,5 +931,49 @@ TEST(Supervisor, HybridRunsAreDeterministic) {
   EXPECT_EQ(a.metrics.global_searches, b.metrics.global_searches);
 }
 
+// The default planning knee sits max(0.1 g, min(3δ, g − δ)) below α, g = α − prior risk and δ
+// the execution margin: three margins down where the gap allows, at least one margin above the
+// prior, and a tenth of the gap where the prior sits within δ of α (the shipped scenarios).
+TEST(PlanningThreshold, DefaultKneeKeepsThreeExecutionMarginsWhereTheGapAllows) {
+  Scenario s = campaignEpisode("point_small", 0, 36.0);  // CVaR 0.05, s_f = 14: prior 28.9
+  const double alpha = s.risk.cost.alpha;
+  ASSERT_LT(alpha - priorRisk(s), executionMargin(s));
+  EXPECT_NEAR(alphaPlan(s), alpha - 0.1 * (alpha - priorRisk(s)), 1e-12);
+  s.risk.cost.metric = RiskMetricKind::kValueAtRisk;
+  s.risk.cost.beta = 0.1;  // prior 1.28 s_f = 17.9, δ = 1.28 σ_n = 0.91
+  const double delta = executionMargin(s);
+  EXPECT_NEAR(alphaPlan(s), alpha - 3.0 * delta, 1e-12);
+  EXPECT_LT(alphaPlan(s), alpha - delta);
+  s.risk.cost.metric = RiskMetricKind::kConditionalValueAtRisk;
+  s.risk.cost.beta = 0.05;
+  s.gp.hyperparameters.signal_variance = 144.0;  // prior 24.8, δ = 1.46: 3δ > g − δ = 3.8
+  EXPECT_NEAR(alphaPlan(s), priorRisk(s) + executionMargin(s), 1e-12);
+  s.risk.cost.metric = RiskMetricKind::kExpectation;  // δ = 0: a tenth of the gap, 0.1 α
+  EXPECT_NEAR(alphaPlan(s), 0.9 * alpha, 1e-12);
+  s.risk.alpha_plan = 12.0;  // the key wins
+  EXPECT_EQ(alphaPlan(s), 12.0);
+}
+
+// point_small episode 4 run with VaR (β 0.05): its prior risk 23.0 sits 7 under α = 30. With the
+// knee a tenth of that gap down (29.3, the default before; within δ = 1.16 of α, above the
+// execution bound α − δ the plan check holds the next move to) the robot plans along the
+// belief's contour, its moves are refused and repaired one after the other, and it meets a
+// source's flank at speed: g = 39.5 on the truth. Three margins down (26.5) it reaches the goal
+// under α.
+TEST(PlanningThreshold, AVaRRobotWhosePriorIsFarUnderAlphaStaysUnderItWithTheDefaultKnee) {
+  Scenario s = campaignEpisode("point_small", 4, 36.0);
+  s.risk.cost.metric = RiskMetricKind::kValueAtRisk;
+  checkScenarioValues(s);
+  const EpisodeResult with_default = runScenario(s);
+  EXPECT_TRUE(with_default.metrics.goal_reached) << with_default.metrics.verdict_reason;
+  EXPECT_TRUE(with_default.metrics.collision_free);
+  EXPECT_LE(with_default.metrics.max_true_hazard, s.risk.cost.alpha);
+
+  Scenario near_alpha = s;
+  near_alpha.risk.alpha_plan = s.risk.cost.alpha - 0.1 * (s.risk.cost.alpha - priorRisk(s));
+  const EpisodeResult with_near = runScenario(near_alpha);
+  EXPECT_GT(with_near.metrics.max_true_hazard, s.risk.cost.alpha);  // the case
+}
+
 }  // namespace
 }  // namespace riskplan

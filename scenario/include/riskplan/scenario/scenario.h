@@ -95,7 +95,7 @@ struct ScenarioRisk {
   RiskCostParameters cost;  // metric, beta, alpha, gamma, gradient
   double sigma = defaultOptimizerSettings().risk_sigma;  // σ_risk of the residual (f − 1)/σ_risk
   // α_plan ≤ α: the knee of the planners' risk cost, below the plan check's bound α so plans
-  // keep a margin. Absent: α − kAlphaPlanMarginFraction·(α − prior risk), see alphaPlan().
+  // keep a margin. Absent: see alphaPlan().
   std::optional<double> alpha_plan;
   bool check_whole_plan = true;  // `check: whole_plan | execution`, the plan check's span
   // PlanCheckSettings::forecast_bias_window: readings whose mean innovation is added to r_β on
@@ -114,7 +114,10 @@ struct ScenarioRisk {
   bool cautious = false;
 };
 
+// The default α_plan's margin below α, max(0.1 g, min(3δ, g − δ)) with g = α − prior risk and
+// δ = executionMargin (alphaPlan()).
 constexpr double kAlphaPlanMarginFraction = 0.1;
+constexpr double kAlphaPlanExecutionMargins = 3.0;
 
 enum class PlannerKind { kIgpmp2, kBitStar, kHybrid };
 // "igpmp2", "bitstar", "hybrid": the names of `planner.type`.

@@ -56,8 +56,9 @@ PlanCheckSettings planCheckSettings(const Scenario& scenario);
 
 // robot.nominal_speed, else robot.max_speed, else the straight start–goal distance / duration.
 double nominalSpeed(const Scenario& scenario);
-// risk.alpha_plan, else α − 0.1·(α − priorRisk) (α when the prior is above α); 0.1 by
-// measurement on the shipped scenarios (0.5 made corridor ride its gap exit at g 31 > α).
+// risk.alpha_plan, else α − max(0.1 g, min(3δ, g − δ)), g = α − priorRisk, δ =
+// executionMargin (α when the prior is above α): three execution margins below α where the gap
+// allows it, one margin above the prior at most, and at least a tenth of the gap below α.
 double alphaPlan(const Scenario& scenario);
 
 // Loads nothing: takes a checked scenario (loadScenario + validateScenario) and builds its run.
