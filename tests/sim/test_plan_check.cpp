@@ -487,9 +487,12 @@ TEST(Supervisor, TheSafetyMonitorBrakesAtTheReadingThatShowsTheRise) {
 // harder than robot.max_deceleration — a stop the robot cannot make, and one that ended short
 // of where the real brake would have taken it. Now it brakes on; the speed falls no faster
 // than a_brake and every hold or retreat starts at rest.
-TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
-  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "an 8 s car mission";
-  const Scenario s = campaignEpisode("office_car", 0, 8.0);
+// The same episode with the planning knee at 9.70 (half-way to the prior) takes another route
+// into a stop that exercised two more ways to brake too hard: the braking reference restarted
+// at each decision with its first chord, robot to the plan's next sample millimetres ahead, tens
+// of degrees off the heading (the car's speed fell 0.37 → 0.29 m/s in 10 ms), and a hold from
+// a robot at rest by the 0.1 m/s tolerance stopped it at once (0.05 m/s in 10 ms).
+void expectBrakingWithinTheRobotsDeceleration(const Scenario& s) {
   const EpisodeResult result = runScenario(s);
   const double a_brake = s.robot.max_deceleration_mps2;
   int braking_on = 0;  // decisions that continue a stop begun earlier
@@ -517,6 +520,14 @@ TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
     EXPECT_LE(drop, 1.25 * a_brake * (b.t - a.t) + 1e-6) << "at t = " << b.t << " s";
   }
   EXPECT_TRUE(result.metrics.collision_free);
+}
+
+TEST(Supervisor, AStopBrakesWithinTheRobotsDecelerationUntilAtRest) {
+  if (std::getenv("RISKPLAN_SANITIZED") != nullptr) GTEST_SKIP() << "two 8 s car missions";
+  Scenario s = campaignEpisode("office_car", 0, 8.0);
+  expectBrakingWithinTheRobotsDeceleration(s);
+  s.risk.alpha_plan = 9.70;
+  expectBrakingWithinTheRobotsDeceleration(s);
 }
 
 // detour_car episode 7 (cvar), with the rest of the plan held to r_β itself
