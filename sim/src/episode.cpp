@@ -633,12 +633,16 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
     // back from here.
     const bool came_moving = moving_on || previous == StepStatus::kStopped;
     if (came_moving) retreat_from = result.executed.size() - 1;
+    // A stop or a hold brakes along the reference being followed (the proposal if none yet).
+    const double a_brake = check.settings().brake_deceleration_mps2;
+    auto brakingPath = [&]() -> const std::vector<ReferenceSample>& {
+      return executing.empty() ? r.update.plan : executing;
+    };
     // Not at rest yet: brake (on) at a_brake. A hold here would ask the robot to stop at once,
     // faster than robot.max_deceleration allows (the tracker would follow it).
     if (came_moving && !at_rest) {
       r.status = StepStatus::kStopped;
-      executing = brakingReference(executing.empty() ? r.update.plan : executing, s,
-                                   check.settings().brake_deceleration_mps2);
+      executing = brakingReference(brakingPath(), s, a_brake);
       return;
     }
     BeliefRoute route;  // kUnknown unless exploreOrEnd searched
@@ -647,8 +651,7 @@ EpisodeResult runEpisode(const World& world, const RobotModel& robot, const Haza
         (previous != StepStatus::kRetreating)) {
       ++hold_count;
       r.status = StepStatus::kHolding;
-      executing = holdReference(executing.empty() ? r.update.plan : executing, s,
-                                s.t + sup.decision_period_s, check.settings().brake_deceleration_mps2);
+      executing = holdReference(brakingPath(), s, s.t + sup.decision_period_s, a_brake);
       return;
     }
     // The hold is over and the belief still has a route to the goal (a loop the local repairs

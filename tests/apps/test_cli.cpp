@@ -31,8 +31,8 @@ struct CliRun {
 // under ulimit -v), so a scenario that slips past the size limits fails the test instead of
 // swapping. ASan's RSS also counts the freed memory it quarantines to catch use after free:
 // at its default size the BIT* episode below held 2.39 GB against 26 MB in the Release build
-// (1.05 GB with a 64 MB quarantine, 0.43 GB with 16 MB), so the quarantine is capped at 64 MB for the cap to measure
-// the program, not the sanitizer.
+// (1.05 GB with a 64 MB quarantine, 0.43 GB with 16 MB), so the quarantine is capped at 64 MB
+// for the cap to measure the program, not the sanitizer.
 std::string memoryCap() {
   if (std::getenv("RISKPLAN_SANITIZED") != nullptr) {
     const char* options = std::getenv("ASAN_OPTIONS");

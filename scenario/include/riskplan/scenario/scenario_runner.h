@@ -58,7 +58,8 @@ PlanCheckSettings planCheckSettings(const Scenario& scenario);
 double nominalSpeed(const Scenario& scenario);
 // risk.alpha_plan, else α − max(0.1 g, min(3δ, g − δ)), g = α − priorRisk, δ =
 // executionMargin (α when the prior is above α): three execution margins below α where the gap
-// allows it, one margin above the prior at most, and at least a tenth of the gap below α.
+// allows it but at least one margin above the prior, and always at least a tenth of the gap
+// below α.
 double alphaPlan(const Scenario& scenario);
 
 // Loads nothing: takes a checked scenario (loadScenario + validateScenario) and builds its run.
